@@ -1,0 +1,8 @@
+find_package(benchmark CONFIG REQUIRED)
+file(GLOB PNEUSHIELD_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${PNEUSHIELD_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE pneushield::core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE PNEUSHIELD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endforeach()

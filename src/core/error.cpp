@@ -1,0 +1,29 @@
+#include "pneushield/core/error.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace pneushield {
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+namespace internal {
+void CheckFailed(const char* condition, const char* file, int line, const std::string& what) {
+  std::string message = std::string("internal check failed: ") + condition + " at " + file + ":" +
+                        std::to_string(line);
+  if (!what.empty()) message += " (" + what + ")";
+  throw InternalError(message);
+}
+}  // namespace internal
+
+}  // namespace pneushield
