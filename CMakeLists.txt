@@ -18,6 +18,7 @@ find_package(NLopt CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(GSL REQUIRED)
+find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 if(TARGET NLopt::nlopt_cxx)
   set(PNEUSHIELD_NLOPT_TARGET NLopt::nlopt_cxx)
@@ -50,7 +51,7 @@ target_include_directories(pneushield_core
 target_link_libraries(pneushield_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared Ceres::ceres ${PNEUSHIELD_NLOPT_TARGET} GSL::gsl)
+          SUNDIALS::sunlinsoldense_shared Ceres::ceres ${PNEUSHIELD_NLOPT_TARGET} GSL::gsl OpenSSL::Crypto)
 target_compile_options(pneushield_core PRIVATE -Wall -Wextra)
 
 add_executable(pneushield src/cli/main.cpp)

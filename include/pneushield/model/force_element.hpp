@@ -1,0 +1,42 @@
+#pragma once
+// A one-port mechanical force element driven by an imposed stroke x(t): the common interface of a
+// windshield subunit and of the inter-car hydraulic damper. Time, state and stroke are passed in; the
+// element is immutable, so one instance can be shared by threads and embedded in a multibody code
+// (integrate Derivatives() with the car-end stroke, apply Force()).
+#include <string>
+#include <vector>
+
+namespace pneushield {
+
+class ForceElement {
+ public:
+  virtual ~ForceElement() = default;
+
+  virtual int StateSize() const = 0;
+  virtual std::vector<std::string> StateNames() const = 0;
+  // Static state at stroke x0 (the charged equilibrium).
+  virtual void EquilibriumState(double x0, double* state) const = 0;
+  // Returns false when the state is outside the model's domain (e.g. negative pressure); the
+  // integrator then shortens its step instead of crashing.
+  virtual bool Derivatives(double x, double x_dot, const double* state, double* state_dot) const = 0;
+  // Row-major StateSize() x StateSize() Jacobian d(state_dot)/d(state).
+  virtual bool StateJacobian(double x, double x_dot, const double* state, double* jacobian) const = 0;
+  virtual double Force(double x, const double* state) const = 0;
+  // Absolute tolerance per state component for an integrator asked for atol_Pa on pressures.
+  virtual std::vector<double> AbsoluteTolerances(double atol_Pa) const = 0;
+
+  // Periodic orbits are searched in shooting coordinates z (size ShootingSize()). A sealed chamber
+  // pair conserves its gas mass, so its orbits form a family; the shooting coordinates pin the
+  // charged mass and make the orbit unique.
+  virtual int ShootingSize() const = 0;
+  // Full state from z at stroke x0, and d(state)/dz (row-major StateSize() x ShootingSize()).
+  virtual bool StateFromShooting(double x0, const double* z, double* state, double* dstate_dz) const = 0;
+  virtual void ShootingFromState(const double* state, double* z) const = 0;
+
+  // Lowest downstream/upstream pressure ratio across a throttle in this state (1 if none).
+  virtual double ThrottlePressureRatio(const double* state) const { (void)state; return 1.0; }
+  // Absolute chamber pressures for loop output; NaN when the element has none.
+  virtual void ChamberPressures(const double* state, double* pressure_a_Pa, double* pressure_b_Pa) const;
+};
+
+}  // namespace pneushield

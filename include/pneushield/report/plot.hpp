@@ -1,0 +1,50 @@
+#pragma once
+// SVG plots rendered by gnuplot. gnuplot is optional at run time: when it is missing or fails, the
+// Render* functions return a warning text and never throw, so a run still produces its data files.
+//
+// Text: PlotSpec/HeatmapSpec titles and axis labels are gnuplot enhanced text, so "C_{eq} [N s/m]"
+// and "f [s^{-1}]" render sub/superscripts (write "\\_" for a literal underscore). Series titles are
+// literal (they usually come from file names). Quotes and control characters are escaped; the
+// script is fed on stdin with no shell involved, and only single-quoted gnuplot strings are used,
+// which gnuplot never expands (no `backquote` or @macro substitution).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pneushield {
+
+struct PlotSeries {
+  std::string title;
+  std::vector<double> x, y;  // same length (PNEUSHIELD_CHECK); non-finite values are gaps
+  enum class Style { kLines, kPoints, kLinesPoints } style = Style::kLines;
+  bool faint = false;    // thin light grey, no key entry, drawn beneath the others (e.g. raw cycles)
+  int color_index = -1;  // index into a colour-blind-safe palette (mod its size); -1 = next colour
+};
+
+struct PlotSpec {
+  std::string title, x_label, y_label;
+  bool log_x = false, log_y = false;
+  std::vector<PlotSeries> series;
+};
+
+struct HeatmapSpec {
+  std::string title, x_label, y_label, z_label;
+  bool log_x = false, log_y = false;
+  // Scattered points (x[i], y[i]) coloured by z[i] on a viridis-like palette; works for grids and
+  // random samples alike. Same lengths (PNEUSHIELD_CHECK).
+  std::vector<double> x, y, z;
+};
+
+// Renders to an SVG at svg_path, atomically (gnuplot writes a hidden temp file in the same folder,
+// which is renamed on success and removed otherwise). Returns std::nullopt on success, else a warning
+// ("gnuplot not found: plot <name> skipped", or gnuplot's stderr). Data go inline in the script, so
+// no .dat files are left. The gnuplot executable is looked up on PATH once per process; the env var
+// PNEUSHIELD_GNUPLOT overrides it (a name or a path; tests point it at a missing program).
+std::optional<std::string> RenderPlot(const PlotSpec& spec, const std::filesystem::path& svg_path);
+std::optional<std::string> RenderHeatmap(const HeatmapSpec& spec, const std::filesystem::path& svg_path);
+// Several panels in one SVG, stacked vertically (gnuplot multiplot), e.g. K' and C_eq vs frequency.
+std::optional<std::string> RenderPanels(const std::vector<PlotSpec>& panels, const std::string& title,
+                                        const std::filesystem::path& svg_path);
+
+}  // namespace pneushield

@@ -1,0 +1,52 @@
+#pragma once
+// Periodic steady state of a force element under a periodic stroke: shooting (Newton on the one-period
+// map, monodromy from CVODES sensitivities) with cycling as fallback, or cycling alone.
+#include <string>
+#include <vector>
+
+#include "pneushield/model/force_element.hpp"
+#include "pneushield/sim/excitation.hpp"
+
+namespace pneushield {
+
+enum class PssMethod { kShooting, kCycling };
+PssMethod PssMethodFromString(const std::string& name);  // "shooting", "cycling"
+std::string ToString(PssMethod method);
+
+struct SolverOptions {
+  double rtol = 1e-9;             // CVODE relative tolerance
+  double atol_Pa = 1e-6;          // CVODE absolute tolerance on pressures (state is P - P0)
+  double pss_tolerance = 1e-9;    // accepted periodicity error of the loop, relative to the state's swing
+  int max_periods = 400;          // periods integrated per loop before giving up
+  PssMethod method = PssMethod::kShooting;
+  int samples_per_period = 2048;  // uniform loop samples used for metrics and loop CSVs
+  bool IsValid(std::string* why) const;
+};
+
+enum class SolveStatus { kConverged, kNotConverged, kIntegrationFailed };
+std::string ToString(SolveStatus status);
+
+struct PeriodicResponse {
+  SolveStatus status = SolveStatus::kNotConverged;
+  std::string message;
+  int periods_integrated = 0;
+  int newton_iterations = 0;
+  long integrator_steps = 0;
+  double period_s = 0.0;
+  double periodicity_error = 0.0;  // estimated, relative to the state's swing
+  int state_size = 0;
+  std::vector<double> time_s;        // samples_per_period uniform samples of one period, from t = 0
+  std::vector<double> displacement;  // stroke at the samples
+  std::vector<double> force;         // element force at the samples
+  std::vector<double> state;         // row-major samples x state_size
+  std::vector<double> shooting_state;  // z at t = 0 of the converged orbit (warm start for a neighbour)
+  double min_pressure_ratio = 1.0;     // lowest downstream/upstream pressure ratio over the loop
+  bool ok() const { return status == SolveStatus::kConverged; }
+};
+
+// warm_start: shooting coordinates of a neighbouring loop's orbit (or null: start from equilibrium).
+PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Stroke& stroke,
+                                          const SolverOptions& options,
+                                          const std::vector<double>* warm_start = nullptr);
+
+}  // namespace pneushield

@@ -1,0 +1,240 @@
+#include "pneushield/model/subunit.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield {
+namespace {
+
+bool Fail(std::string* why, const std::string& key, double value, const std::string& rule) {
+  if (why) *why = key + " = " + FormatNumber(value) + ": " + rule;
+  return false;
+}
+
+}  // namespace
+
+bool Ambient::IsValid(std::string* why) const {
+  if (!(pressure_Pa > 0.0) || !std::isfinite(pressure_Pa))
+    return Fail(why, "windshield.ambient.pressure_Pa", pressure_Pa, "must be > 0");
+  if (!(temperature_K > 0.0) || !std::isfinite(temperature_K))
+    return Fail(why, "windshield.ambient.temperature_K", temperature_K, "must be > 0");
+  return true;
+}
+
+bool SubunitParams::IsValid(std::string* why) const {
+  const std::string p = "windshield.subunit.";
+  auto positive = [&](const char* name, double v) {
+    return (v > 0.0 && std::isfinite(v)) ? true : Fail(why, p + name, v, "must be > 0");
+  };
+  if (!positive("main_volume_m3", main_volume_m3)) return false;
+  if (!positive("aux_volume_m3", aux_volume_m3)) return false;
+  if (!positive("effective_area_m2", effective_area_m2)) return false;
+  if (!positive("orifice_diameter_m", orifice_diameter_m)) return false;
+  if (!std::isfinite(effective_area_slope_m))
+    return Fail(why, p + "effective_area_slope_m", effective_area_slope_m, "must be finite");
+  if (!(discharge_coefficient > 0.0 && discharge_coefficient <= 1.0))
+    return Fail(why, p + "discharge_coefficient", discharge_coefficient, "must be in (0, 1]");
+  if (!(polytropic_exponent >= 1.0 && polytropic_exponent <= 1.67))
+    return Fail(why, p + "polytropic_exponent", polytropic_exponent,
+                "must be in [1, 1.67] (1 isothermal, 1.4 adiabatic air)");
+  if (!(charge_gauge_pressure_Pa > -1e5 && std::isfinite(charge_gauge_pressure_Pa)))
+    return Fail(why, p + "charge_gauge_pressure_Pa", charge_gauge_pressure_Pa,
+                "must keep the absolute charge pressure > 0");
+  const double r_c = CriticalPressureRatio(GasProperties{}.heat_capacity_ratio);
+  if (!(laminar_pressure_ratio > r_c && laminar_pressure_ratio < 1.0))
+    return Fail(why, p + "laminar_pressure_ratio", laminar_pressure_ratio,
+                "must lie in (r_c, 1) = (" + FormatNumber(r_c) + ", 1)");
+  if (!(refill_time_constant_s >= 0.0) || !std::isfinite(refill_time_constant_s))
+    return Fail(why, p + "refill_time_constant_s", refill_time_constant_s, "must be >= 0 (0 = sealed)");
+  return true;
+}
+
+Subunit::Subunit(const SubunitParams& params, const Ambient& ambient, const GasProperties& gas)
+    : params_(params),
+      ambient_(ambient),
+      gas_(gas),
+      flow_function_(gas.heat_capacity_ratio,
+                     params.laminar_pressure_ratio > 0.0 && params.laminar_pressure_ratio < 1.0
+                         ? params.laminar_pressure_ratio
+                         : 0.999) {
+  std::string why;
+  if (!ambient.IsValid(&why) || !params.IsValid(&why)) throw InputError(why);
+  if (!(ambient.pressure_Pa + params.charge_gauge_pressure_Pa > 0.0))
+    throw InputError("windshield.subunit.charge_gauge_pressure_Pa = " +
+                     FormatNumber(params.charge_gauge_pressure_Pa) +
+                     ": absolute charge pressure must be > 0");
+  p0_ = ambient.pressure_Pa + params.charge_gauge_pressure_Pa;
+  va0_ = params.main_volume_m3;
+  vb_ = params.aux_volume_m3;
+  ae0_ = params.effective_area_m2;
+  slope_ = params.effective_area_slope_m;
+  n_ = params.polytropic_exponent;
+  r_ = gas.gas_constant_J_per_kgK;
+  t0_ = ambient.temperature_K;
+  temperature_exponent_ = (n_ - 1.0) / n_;
+  const double area = M_PI * 0.25 * params.orifice_diameter_m * params.orifice_diameter_m;
+  const double cd_area = params.orifice_open ? params.discharge_coefficient * area : 0.0;
+  flow_prefactor_ = cd_area * std::pow(p0_, 0.5 * temperature_exponent_) / std::sqrt(r_ * t0_);
+  if (params.refill_time_constant_s > 0.0) {
+    // tau_s = Rs*(Ca + Cb), Ci = Vi/(n*R*T0)
+    const double capacitance = (va0_ + vb_) / (n_ * r_ * t0_);
+    refill_conductance_ = capacitance / params.refill_time_constant_s;
+  } else {
+    refill_conductance_ = 0.0;
+  }
+  charged_mass_ = p0_ * (va0_ + vb_) / (r_ * t0_);
+}
+
+double Subunit::Temperature(double p) const { return t0_ * std::pow(p / p0_, temperature_exponent_); }
+
+double Subunit::SmallSignalConductance() const {
+  return flow_prefactor_ * std::pow(p0_, -0.5 * temperature_exponent_) * flow_function_.laminar_value() /
+         (1.0 - flow_function_.laminar_pressure_ratio());
+}
+
+void Subunit::UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup, double* dq_ddown) const {
+  // q = C * Pu^beta * Psi(Pd/Pu), beta = 1 - e/2 (the upstream temperature is polytropic in Pu).
+  const double beta = 1.0 - 0.5 * temperature_exponent_;
+  const double ratio = p_down / p_up;
+  const double psi = flow_function_.Value(ratio);
+  const double dpsi = flow_function_.Slope(ratio);
+  const double pu_beta = std::pow(p_up, beta);
+  *q = flow_prefactor_ * pu_beta * psi;
+  const double scale = flow_prefactor_ * pu_beta / p_up;
+  *dq_dup = scale * (beta * psi - ratio * dpsi);
+  *dq_ddown = scale * dpsi;
+}
+
+double Subunit::OrificeMassFlow(double pa, double pb) const {
+  double q, d1, d2;
+  if (pa >= pb) {
+    UpstreamFlow(pa, pb, &q, &d1, &d2);
+    return q;
+  }
+  UpstreamFlow(pb, pa, &q, &d1, &d2);
+  return -q;
+}
+
+void Subunit::OrificeMassFlowDerivatives(double pa, double pb, double* dq_dpa, double* dq_dpb) const {
+  double q, d_up, d_down;
+  if (pa >= pb) {
+    UpstreamFlow(pa, pb, &q, &d_up, &d_down);
+    *dq_dpa = d_up;
+    *dq_dpb = d_down;
+  } else {
+    UpstreamFlow(pb, pa, &q, &d_up, &d_down);
+    *dq_dpa = -d_down;
+    *dq_dpb = -d_up;
+  }
+}
+
+std::vector<std::string> Subunit::StateNames() const { return {"pressure_a_Pa", "pressure_b_Pa"}; }
+
+void Subunit::EquilibriumState(double x0, double* state) const {
+  if (sealed()) {
+    // Both chambers at one pressure holding the charged mass at stroke x0.
+    const double p = p0_ * std::pow((va0_ + vb_) / (MainVolume(x0) + vb_), n_);
+    state[0] = state[1] = p - p0_;
+  } else {
+    state[0] = state[1] = 0.0;  // the supply holds P0 in the static state
+  }
+}
+
+bool Subunit::Derivatives(double x, double x_dot, const double* state, double* state_dot) const {
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  const double va = MainVolume(x);
+  if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
+  const double ta = Temperature(pa);
+  const double tb = Temperature(pb);
+  const double q = OrificeMassFlow(pa, pb);
+  const double q_supply = refill_conductance_ * (p0_ - pa);
+  // dVa/dt = -Ae(x)*x_dot
+  state_dot[0] = n_ / va * (r_ * ta * (q_supply - q) + pa * EffectiveArea(x) * x_dot);
+  state_dot[1] = n_ / vb_ * (r_ * tb * q);
+  return std::isfinite(state_dot[0]) && std::isfinite(state_dot[1]);
+}
+
+bool Subunit::StateJacobian(double x, double x_dot, const double* state, double* jac) const {
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  const double va = MainVolume(x);
+  if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
+  const double ta = Temperature(pa);
+  const double tb = Temperature(pb);
+  const double q = OrificeMassFlow(pa, pb);
+  double dq_dpa, dq_dpb;
+  OrificeMassFlowDerivatives(pa, pb, &dq_dpa, &dq_dpb);
+  const double e = temperature_exponent_;
+  const double q_supply = refill_conductance_ * (p0_ - pa);
+  jac[0] = n_ / va *
+           (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) +
+            EffectiveArea(x) * x_dot);
+  jac[1] = n_ / va * (-r_ * ta * dq_dpb);
+  jac[2] = n_ / vb_ * r_ * tb * dq_dpa;
+  jac[3] = n_ / vb_ * r_ * ((e * tb / pb) * q + tb * dq_dpb);
+  return true;
+}
+
+double Subunit::Force(double x, const double* state) const {
+  const double pa = p0_ + state[0];
+  return (pa - ambient_.pressure_Pa) * EffectiveArea(x) - (p0_ - ambient_.pressure_Pa) * ae0_;
+}
+
+std::vector<double> Subunit::AbsoluteTolerances(double atol_Pa) const { return {atol_Pa, atol_Pa}; }
+
+double Subunit::GasMass(double x, const double* state) const {
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  return pa * MainVolume(x) / (r_ * Temperature(pa)) + pb * vb_ / (r_ * Temperature(pb));
+}
+
+bool Subunit::StateFromShooting(double x0, const double* z, double* state, double* dstate_dz) const {
+  if (!sealed()) {
+    state[0] = z[0];
+    state[1] = z[1];
+    dstate_dz[0] = 1.0;
+    dstate_dz[1] = 0.0;
+    dstate_dz[2] = 0.0;
+    dstate_dz[3] = 1.0;
+    return true;
+  }
+  // Chamber b holds whatever the charged mass leaves after chamber a.
+  const double pa = p0_ + z[0];
+  const double va = MainVolume(x0);
+  if (!(pa > 0.0) || !(va > 0.0)) return false;
+  const double mass_a = pa * va / (r_ * Temperature(pa));
+  const double mass_b = charged_mass_ - mass_a;
+  if (!(mass_b > 0.0)) return false;
+  const double pb = p0_ * std::pow(mass_b * r_ * t0_ / (vb_ * p0_), n_);
+  state[0] = z[0];
+  state[1] = pb - p0_;
+  dstate_dz[0] = 1.0;
+  dstate_dz[1] = -(mass_a * pb) / (mass_b * pa);  // dPb/dPa along constant total mass
+  return true;
+}
+
+void Subunit::ShootingFromState(const double* state, double* z) const {
+  z[0] = state[0];
+  if (!sealed()) z[1] = state[1];
+}
+
+double Subunit::ThrottlePressureRatio(const double* state) const {
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  return pa >= pb ? pb / pa : pa / pb;
+}
+
+void Subunit::ChamberPressures(const double* state, double* pa, double* pb) const {
+  *pa = p0_ + state[0];
+  *pb = p0_ + state[1];
+}
+
+void ForceElement::ChamberPressures(const double*, double* pa, double* pb) const {
+  *pa = std::numeric_limits<double>::quiet_NaN();
+  *pb = std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace pneushield

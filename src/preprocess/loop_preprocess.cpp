@@ -1,0 +1,572 @@
+#include "pneushield/preprocess/loop_preprocess.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <unsupported/Eigen/FFT>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield {
+namespace {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+// Periodic content at or beyond these many samples per cycle is not fitted: the harmonics of the force
+// in the drift fit stay well below the Nyquist limit.
+constexpr int kMaxForceHarmonics = 12;
+constexpr int kSamplesPerForceHarmonic = 4;
+// A flat top shorter than this (samples, or fraction of a cycle) is quantisation, not clipping.
+constexpr int kMinClipRun = 4;
+constexpr double kMinClipRunCycleFraction = 0.02;
+
+std::string Percent(double fraction) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f%%", 100.0 * fraction);
+  return buffer;
+}
+
+std::string Rounded(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
+}
+
+double WrapToTwoPi(double angle) {
+  double wrapped = std::fmod(angle, kTwoPi);
+  if (wrapped < 0.0) wrapped += kTwoPi;
+  return wrapped;
+}
+
+double WrapToPi(double angle) {
+  const double wrapped = WrapToTwoPi(angle + M_PI) - M_PI;
+  return wrapped;
+}
+
+// ---- Least squares: y = c0 + c1*tau + sum_h (s_h sin(h w (t - t_mid)) + c_h cos(h w (t - t_mid))) -------
+
+struct HarmonicFit {
+  double offset = 0.0;       // at t_mid
+  double slope_per_s = 0.0;  // linear drift
+  std::vector<double> sin_coefficient, cos_coefficient;  // harmonic h at index h-1
+  double residual_ss = 0.0;   // of the full model
+  double detrended_ss = 0.0;  // of the best straight line alone
+};
+
+HarmonicFit FitHarmonicsWithDrift(const std::vector<double>& t, const std::vector<double>& y, std::size_t begin,
+                                  std::size_t end, double omega, int harmonics, double t_mid) {
+  const int p = 2 + 2 * harmonics;
+  double half_span = 0.0;
+  double y_mean = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    half_span = std::max(half_span, std::abs(t[i] - t_mid));
+    y_mean += y[i];
+  }
+  y_mean /= static_cast<double>(end - begin);
+  if (half_span == 0.0) half_span = 1.0;
+
+  // Normal equations; the basis is near-orthogonal over many cycles, so they are well conditioned.
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p);
+  Eigen::VectorXd row(p);
+  double yy = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double dt = t[i] - t_mid;
+    const double s1 = std::sin(omega * dt);
+    const double c1 = std::cos(omega * dt);
+    row[0] = 1.0;
+    row[1] = dt / half_span;
+    double sh = s1;
+    double ch = c1;
+    for (int h = 0; h < harmonics; ++h) {
+      row[2 + 2 * h] = sh;
+      row[3 + 2 * h] = ch;
+      const double next_s = sh * c1 + ch * s1;  // angle addition: harmonic h+1 from h and 1
+      ch = ch * c1 - sh * s1;
+      sh = next_s;
+    }
+    const double yc = y[i] - y_mean;
+    normal.selfadjointView<Eigen::Upper>().rankUpdate(row);
+    rhs += yc * row;
+    yy += yc * yc;
+  }
+  const Eigen::MatrixXd full = normal.selfadjointView<Eigen::Upper>();
+  const Eigen::VectorXd coefficients = full.ldlt().solve(rhs);
+  const Eigen::Vector2d line = full.topLeftCorner<2, 2>().ldlt().solve(rhs.head<2>());
+
+  HarmonicFit fit;
+  fit.offset = coefficients[0] + y_mean;
+  fit.slope_per_s = coefficients[1] / half_span;
+  for (int h = 0; h < harmonics; ++h) {
+    fit.sin_coefficient.push_back(coefficients[2 + 2 * h]);
+    fit.cos_coefficient.push_back(coefficients[3 + 2 * h]);
+  }
+  fit.residual_ss = std::max(0.0, yy - coefficients.dot(rhs));
+  fit.detrended_ss = std::max(0.0, yy - line.dot(rhs.head<2>()));
+  return fit;
+}
+
+// Brent's minimisation (golden section with parabolic steps) of f on [a, b].
+double BrentMinimize(const std::function<double(double)>& f, double a, double b, double x_tolerance) {
+  constexpr double kGolden = 0.3819660112501051;
+  double x = a + kGolden * (b - a);
+  double w = x, v = x;
+  double fx = f(x), fw = fx, fv = fx;
+  double d = 0.0, e = 0.0;
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const double mid = 0.5 * (a + b);
+    const double tol1 = x_tolerance + 1e-12 * std::abs(x);
+    const double tol2 = 2.0 * tol1;
+    if (std::abs(x - mid) <= tol2 - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol1) {
+      const double r = (x - w) * (fx - fv);
+      double q = (x - v) * (fx - fw);
+      double step = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) step = -step;
+      q = std::abs(q);
+      if (std::abs(step) < std::abs(0.5 * q * e) && step > q * (a - x) && step < q * (b - x)) {
+        e = d;
+        d = step / q;
+        const double u = x + d;
+        if (u - a < tol2 || b - u < tol2) d = x < mid ? tol1 : -tol1;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x < mid ? b : a) - x;
+      d = kGolden * e;
+    }
+    const double u = std::abs(d) >= tol1 ? x + d : x + (d > 0.0 ? tol1 : -tol1);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
+  }
+  return x;
+}
+
+// Frequency of the largest periodogram peak of y (Hann window, zero padding, parabolic interpolation of
+// the log magnitude), above one cycle per record. Non-uniform times are resampled linearly first.
+double PeriodogramPeak(const std::vector<double>& t, const std::vector<double>& y, std::size_t begin,
+                       std::size_t end) {
+  const std::size_t n = end - begin;
+  const double duration = t[end - 1] - t[begin];
+  const double dt = duration / static_cast<double>(n - 1);
+  std::size_t padded = 1;
+  while (padded < 2 * n) padded *= 2;
+  std::vector<double> uniform(padded, 0.0);
+  std::size_t source = begin;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tk = t[begin] + dt * static_cast<double>(k);
+    while (source + 2 < end && t[source + 1] < tk) ++source;
+    const double span = t[source + 1] - t[source];
+    const double w = std::clamp((tk - t[source]) / span, 0.0, 1.0);
+    uniform[k] = y[source] + w * (y[source + 1] - y[source]);
+  }
+  // Remove the straight line, so a drift does not leak into the low bins, then window.
+  double sk = 0.0, sy = 0.0, skk = 0.0, sky = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double kk = static_cast<double>(k);
+    sk += kk, sy += uniform[k], skk += kk * kk, sky += kk * uniform[k];
+  }
+  const double nn = static_cast<double>(n);
+  const double slope = (nn * sky - sk * sy) / (nn * skk - sk * sk);
+  const double intercept = (sy - slope * sk) / nn;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double hann = 0.5 - 0.5 * std::cos(kTwoPi * static_cast<double>(k) / static_cast<double>(n - 1));
+    uniform[k] = (uniform[k] - intercept - slope * static_cast<double>(k)) * hann;
+  }
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, uniform);
+  const double bin_Hz = 1.0 / (static_cast<double>(padded) * dt);
+  const std::size_t first_bin = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(1.0 / duration / bin_Hz)));
+  std::size_t peak = first_bin;
+  for (std::size_t k = first_bin; k + 1 < padded / 2; ++k) {
+    if (std::norm(spectrum[k]) > std::norm(spectrum[peak])) peak = k;
+  }
+  double offset = 0.0;
+  if (peak > 1 && peak + 1 < padded / 2) {
+    const double lm = std::log(std::abs(spectrum[peak - 1]) + 1e-300);
+    const double l0 = std::log(std::abs(spectrum[peak]) + 1e-300);
+    const double lp = std::log(std::abs(spectrum[peak + 1]) + 1e-300);
+    const double denominator = lm - 2.0 * l0 + lp;
+    if (denominator < 0.0) offset = std::clamp(0.5 * (lm - lp) / denominator, -0.5, 0.5);
+  }
+  return (static_cast<double>(peak) + offset) * bin_Hz;
+}
+
+struct StrokeFit {
+  double omega = 0.0;
+  double t_mid = 0.0;
+  HarmonicFit fit;
+  double Amplitude() const { return std::hypot(fit.sin_coefficient[0], fit.cos_coefficient[0]); }
+  // x = offset + X sin(theta(t)) with theta(t) = omega*(t - t_mid) + psi.
+  double Psi() const { return std::atan2(fit.cos_coefficient[0], fit.sin_coefficient[0]); }
+  double Theta(double t) const { return omega * (t - t_mid) + Psi(); }
+  double ExplainedVariance() const {
+    return fit.detrended_ss > 0.0 ? 1.0 - fit.residual_ss / fit.detrended_ss : 0.0;
+  }
+};
+
+StrokeFit FitStrokeAtFrequency(const std::vector<double>& t, const std::vector<double>& x, std::size_t begin,
+                               std::size_t end, double omega) {
+  StrokeFit stroke;
+  stroke.omega = omega;
+  stroke.t_mid = 0.5 * (t[begin] + t[end - 1]);
+  stroke.fit = FitHarmonicsWithDrift(t, x, begin, end, omega, 1, stroke.t_mid);
+  return stroke;
+}
+
+// Least-squares frequency within half a periodogram main lobe of the guess.
+StrokeFit FitStroke(const std::vector<double>& t, const std::vector<double>& x, std::size_t begin,
+                    std::size_t end, double f_guess) {
+  const double duration = t[end - 1] - t[begin];
+  const double t_mid = 0.5 * (t[begin] + t[end - 1]);
+  const auto residual = [&](double f) {
+    return FitHarmonicsWithDrift(t, x, begin, end, kTwoPi * f, 1, t_mid).residual_ss;
+  };
+  const double half_width = std::min(0.5 / duration, 0.5 * f_guess);
+  const double f = BrentMinimize(residual, f_guess - half_width, f_guess + half_width, 1e-10 * f_guess);
+  return FitStrokeAtFrequency(t, x, begin, end, kTwoPi * f);
+}
+
+// First sample index with t >= value, searching [begin, end).
+std::size_t LowerBound(const std::vector<double>& t, double value) {
+  return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), value) - t.begin());
+}
+
+// 4-point Lagrange interpolation of y at phase theta from the monotone sample phases around index i.
+double InterpolateCubic(const std::vector<double>& phase, const std::vector<double>& y, std::size_t i,
+                        double theta) {
+  const std::size_t n = phase.size();
+  const std::size_t j0 = std::min(i > 0 ? i - 1 : 0, n - 4);
+  const double* p = &phase[j0];
+  const double* v = &y[j0];
+  double sum = 0.0;
+  for (int a = 0; a < 4; ++a) {
+    double weight = 1.0;
+    for (int b = 0; b < 4; ++b) {
+      if (b != a) weight *= (theta - p[b]) / (p[a] - p[b]);
+    }
+    sum += weight * v[a];
+  }
+  return sum;
+}
+
+// Values of y at phases start + 2*pi*(k + j/bins), k < cycles, j < bins; row-major by cycle.
+std::vector<double> ResampleCycles(const std::vector<double>& phase, const std::vector<double>& y, double start,
+                                   int cycles, int bins) {
+  std::vector<double> out(static_cast<std::size_t>(cycles) * static_cast<std::size_t>(bins));
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double theta = start + kTwoPi * static_cast<double>(k) / static_cast<double>(bins);
+    while (i + 2 < phase.size() && phase[i + 1] <= theta) ++i;
+    out[k] = InterpolateCubic(phase, y, i, theta);
+  }
+  return out;
+}
+
+// Mean and first harmonic (b1 sin + a1 cos) of one resampled cycle.
+struct CycleDescriptor {
+  double mean = 0.0, b1 = 0.0, a1 = 0.0;
+};
+
+CycleDescriptor Describe(const double* bins, int count, double start_phase) {
+  CycleDescriptor d;
+  for (int j = 0; j < count; ++j) {
+    const double theta = start_phase + kTwoPi * j / count;
+    d.mean += bins[j];
+    d.b1 += bins[j] * std::sin(theta);
+    d.a1 += bins[j] * std::cos(theta);
+  }
+  d.mean /= count;
+  d.b1 *= 2.0 / count;
+  d.a1 *= 2.0 / count;
+  return d;
+}
+
+double Median(std::vector<double> values) {
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(mid), values.end());
+  return values[mid];
+}
+
+// Change between consecutive cycle descriptors, after removing the steady change a linear drift causes
+// (the median change over the second half of the record), relative to `scale`.
+std::vector<double> RelativeCycleChanges(const std::vector<CycleDescriptor>& cycles, double scale) {
+  const std::size_t count = cycles.size() - 1;
+  std::vector<CycleDescriptor> delta(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    delta[k] = {cycles[k + 1].mean - cycles[k].mean, cycles[k + 1].b1 - cycles[k].b1,
+                cycles[k + 1].a1 - cycles[k].a1};
+  }
+  std::vector<double> tail_mean, tail_b1, tail_a1;
+  for (std::size_t k = count / 2; k < count; ++k) {
+    tail_mean.push_back(delta[k].mean), tail_b1.push_back(delta[k].b1), tail_a1.push_back(delta[k].a1);
+  }
+  const CycleDescriptor steady{Median(tail_mean), Median(tail_b1), Median(tail_a1)};
+  std::vector<double> change(count, 0.0);
+  if (!(scale > 0.0)) return change;
+  for (std::size_t k = 0; k < count; ++k) {
+    change[k] = std::sqrt(std::pow(delta[k].mean - steady.mean, 2) + std::pow(delta[k].b1 - steady.b1, 2) +
+                          std::pow(delta[k].a1 - steady.a1, 2)) /
+                scale;
+  }
+  return change;
+}
+
+std::vector<CycleDescriptor> DescribeCycles(const std::vector<double>& resampled, int cycles, int bins,
+                                            double start_phase) {
+  std::vector<CycleDescriptor> out;
+  for (int k = 0; k < cycles; ++k) {
+    out.push_back(Describe(&resampled[static_cast<std::size_t>(k) * static_cast<std::size_t>(bins)], bins, start_phase));
+  }
+  return out;
+}
+
+// Longest run of consecutive samples equal to the extreme value (max if `maximum`).
+int LongestRunAtExtreme(const std::vector<double>& y, std::size_t begin, std::size_t end, bool maximum) {
+  const double extreme = maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
+                                 : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
+  int longest = 0;
+  int run = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    run = y[i] == extreme ? run + 1 : 0;
+    longest = std::max(longest, run);
+  }
+  return longest;
+}
+
+void WarnIfClipped(const std::string& file, const char* what, const char* unit, const std::vector<double>& y,
+                   std::size_t begin, std::size_t end, double samples_per_cycle, std::vector<std::string>* warnings) {
+  const int threshold = std::max(kMinClipRun, static_cast<int>(std::ceil(kMinClipRunCycleFraction * samples_per_cycle)));
+  for (const bool maximum : {true, false}) {
+    const int run = LongestRunAtExtreme(y, begin, end, maximum);
+    if (run < threshold) continue;
+    const double extreme = maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
+                                   : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
+    warnings->push_back(file + ": " + what + " looks clipped at its " + (maximum ? "maximum " : "minimum ") +
+                        Rounded(extreme) + " " + unit + " (" + std::to_string(run) +
+                        " consecutive equal samples); check the sensor and amplifier range");
+  }
+}
+
+}  // namespace
+
+bool PreprocessOptions::IsValid(std::string* why) const {
+  const auto fail = [&](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  if (phase_bins < 16 || phase_bins > (1 << 20)) return fail("phase_bins must be in [16, 1048576], got " + std::to_string(phase_bins));
+  if (!(transient_tolerance > 0.0)) return fail("transient_tolerance must be > 0, got " + FormatNumber(transient_tolerance));
+  if (!(drift_warning_fraction > 0.0)) return fail("drift_warning_fraction must be > 0, got " + FormatNumber(drift_warning_fraction));
+  if (min_cycles < 2) return fail("min_cycles must be >= 2, got " + std::to_string(min_cycles));
+  if (min_samples_per_cycle < 4) return fail("min_samples_per_cycle must be >= 4, got " + std::to_string(min_samples_per_cycle));
+  if (!(min_explained_variance > 0.0 && min_explained_variance < 1.0)) {
+    return fail("min_explained_variance must be in (0, 1), got " + FormatNumber(min_explained_variance));
+  }
+  return true;
+}
+
+PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("preprocess options: " + why);
+  const std::string& file = m.source_file;
+  const std::vector<double>& t = m.time_s;
+  const std::size_t n = t.size();
+  if (m.displacement_m.size() != n || m.force_N.size() != n) {
+    throw InputError(file + ": time, displacement and force have different lengths (" + std::to_string(n) + ", " +
+                     std::to_string(m.displacement_m.size()) + ", " + std::to_string(m.force_N.size()) + ")");
+  }
+  const std::size_t min_samples = static_cast<std::size_t>(options.min_cycles) *
+                                  static_cast<std::size_t>(options.min_samples_per_cycle);
+  if (n < std::max<std::size_t>(min_samples, 8)) {
+    throw InputError(file + ": " + std::to_string(n) + " samples, need at least " +
+                     std::to_string(std::max<std::size_t>(min_samples, 8)) + " (min_cycles x min_samples_per_cycle)");
+  }
+  for (std::size_t i = 1; i < n; ++i) {
+    if (!(t[i] > t[i - 1])) throw InputError(file + ": time not increasing at sample " + std::to_string(i + 1));
+  }
+
+  PreprocessedLoop out;
+  out.source_file = file;
+  out.sample_rate_Hz = static_cast<double>(n - 1) / (t[n - 1] - t[0]);
+
+  // 1. Stroke frequency over the whole record.
+  const StrokeFit record_fit = FitStroke(t, m.displacement_m, 0, n, PeriodogramPeak(t, m.displacement_m, 0, n));
+  const double record_f = record_fit.omega / kTwoPi;
+  if (record_fit.ExplainedVariance() < options.min_explained_variance) {
+    throw InputError(file + ": no dominant frequency in the displacement: the best sinusoid (" + Rounded(record_f) +
+                     " Hz) explains " + Percent(record_fit.ExplainedVariance()) + " of its detrended variance, need " +
+                     Percent(options.min_explained_variance));
+  }
+  const double samples_per_cycle = out.sample_rate_Hz / record_f;
+  if (samples_per_cycle < options.min_samples_per_cycle) {
+    throw InputError(file + ": " + Rounded(samples_per_cycle) + " samples per cycle (" + Rounded(record_f) +
+                     " Hz sampled at " + Rounded(out.sample_rate_Hz) + " Hz), need at least " +
+                     std::to_string(options.min_samples_per_cycle) + " (min_samples_per_cycle)");
+  }
+  const int record_cycles = static_cast<int>(std::floor((t[n - 1] - t[0]) * record_f));
+  if (record_cycles < options.min_cycles) {
+    throw InputError(file + ": " + std::to_string(record_cycles) + " whole cycle(s) of the stroke at " +
+                     Rounded(record_f) + " Hz, need at least " + std::to_string(options.min_cycles) + " (min_cycles)");
+  }
+  out.cycles_total = record_cycles;
+
+  // 2. Start-up transient: drop leading cycles while consecutive cycles still differ.
+  const int bins = options.phase_bins;
+  int dropped = 0;
+  {
+    std::vector<double> phase(n);
+    for (std::size_t i = 0; i < n; ++i) phase[i] = record_fit.Theta(t[i]);
+    const double start = phase[0];
+    const auto x_cycles = DescribeCycles(ResampleCycles(phase, m.displacement_m, start, record_cycles, bins),
+                                         record_cycles, bins, start);
+    const auto f_cycles = DescribeCycles(ResampleCycles(phase, m.force_N, start, record_cycles, bins),
+                                         record_cycles, bins, start);
+    std::vector<double> force_scales;
+    for (const CycleDescriptor& d : f_cycles) force_scales.push_back(std::hypot(d.b1, d.a1));
+    const std::vector<double> x_change = RelativeCycleChanges(x_cycles, record_fit.Amplitude());
+    const std::vector<double> f_change = RelativeCycleChanges(f_cycles, Median(force_scales));
+    const auto change = [&](int k) { return std::max(x_change[static_cast<std::size_t>(k)], f_change[static_cast<std::size_t>(k)]); };
+    while (dropped < record_cycles - options.min_cycles && change(dropped) > options.transient_tolerance) ++dropped;
+    if (dropped > 0 && change(dropped) > options.transient_tolerance) {
+      out.warnings.push_back(file + ": the start-up transient did not settle: consecutive cycles still differ by " +
+                             Percent(change(dropped)) + " (transient_tolerance " + Percent(options.transient_tolerance) +
+                             "); kept the last " + std::to_string(record_cycles - dropped) + " cycles");
+    }
+  }
+  out.cycles_dropped = dropped;
+
+  // 3. Whole cycles after the transient; refit the frequency on them when cycles were dropped.
+  const double t_begin = t[0] + dropped / record_f;
+  double f = record_f;
+  if (dropped > 0) {
+    const std::size_t kept_begin = LowerBound(t, t_begin);
+    f = FitStroke(t, m.displacement_m, kept_begin, n, record_f).omega / kTwoPi;
+  }
+  const int cycles = static_cast<int>(std::floor((t[n - 1] - t_begin) * f));
+  if (cycles < options.min_cycles) {
+    throw InputError(file + ": " + std::to_string(cycles) + " whole cycle(s) of the stroke at " + Rounded(f) +
+                     " Hz after dropping " + std::to_string(dropped) + " start-up cycle(s), need at least " +
+                     std::to_string(options.min_cycles) + " (min_cycles)");
+  }
+  const double t_end = t_begin + cycles / f;
+  const std::size_t begin = LowerBound(t, t_begin);
+  const std::size_t end = LowerBound(t, t_end);  // half-open: every phase of the cycles counted once
+
+  // 4. Stroke and force drift, fitted with the periodic part over the whole cycles.
+  const StrokeFit stroke = FitStrokeAtFrequency(t, m.displacement_m, begin, end, kTwoPi * f);
+  const int force_harmonics = std::clamp(static_cast<int>(samples_per_cycle) / kSamplesPerForceHarmonic, 1, kMaxForceHarmonics);
+  const HarmonicFit force_fit = FitHarmonicsWithDrift(t, m.force_N, begin, end, stroke.omega, force_harmonics, stroke.t_mid);
+  out.frequency_Hz = f;
+  out.amplitude_m = stroke.Amplitude();
+  out.offset_m = stroke.fit.offset;
+  out.phase_rad = WrapToPi(stroke.Psi() - stroke.omega * stroke.t_mid);
+  out.explained_variance = stroke.ExplainedVariance();
+  out.displacement_drift_m = stroke.fit.slope_per_s * (t_end - t_begin);
+  out.force_drift_N = force_fit.slope_per_s * (t_end - t_begin);
+
+  std::vector<double> phase(n), x(n), force(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    phase[i] = stroke.Theta(t[i]);
+    x[i] = m.displacement_m[i] - stroke.fit.slope_per_s * (t[i] - stroke.t_mid);
+    force[i] = m.force_N[i] - force_fit.slope_per_s * (t[i] - stroke.t_mid);
+  }
+
+  // 5. Phase averaging.
+  const double start_phase = stroke.Theta(t_begin);
+  const std::vector<double> x_bins = ResampleCycles(phase, x, start_phase, cycles, bins);
+  const std::vector<double> f_bins = ResampleCycles(phase, force, start_phase, cycles, bins);
+  PeriodicLoop& loop = out.loop;
+  loop.frequency_Hz = f;
+  loop.amplitude = out.amplitude_m;
+  loop.phase_of_first_sample_rad = WrapToTwoPi(start_phase);
+  loop.displacement.assign(static_cast<std::size_t>(bins), 0.0);
+  loop.force.assign(static_cast<std::size_t>(bins), 0.0);
+  out.force_noise_per_bin_N.assign(static_cast<std::size_t>(bins), 0.0);
+  for (int j = 0; j < bins; ++j) {
+    double sx = 0.0, sf = 0.0, sff = 0.0;
+    for (int k = 0; k < cycles; ++k) {
+      const std::size_t idx = static_cast<std::size_t>(k) * static_cast<std::size_t>(bins) + static_cast<std::size_t>(j);
+      sx += x_bins[idx];
+      sf += f_bins[idx];
+    }
+    const double mean_f = sf / cycles;
+    for (int k = 0; k < cycles; ++k) {
+      const double d = f_bins[static_cast<std::size_t>(k) * static_cast<std::size_t>(bins) + static_cast<std::size_t>(j)] - mean_f;
+      sff += d * d;
+    }
+    loop.displacement[static_cast<std::size_t>(j)] = sx / cycles;
+    loop.force[static_cast<std::size_t>(j)] = mean_f;
+    out.force_noise_per_bin_N[static_cast<std::size_t>(j)] = std::sqrt(sff / (cycles - 1) / cycles);
+  }
+
+  // 6. Per-sample noise: residual of the samples about the averaged loop; the loop holds 1/cycles of each
+  // sample's own noise, hence the cycles/(cycles - 1) correction.
+  {
+    std::vector<double> loop_phase(static_cast<std::size_t>(bins) + 6);
+    std::vector<double> loop_force(loop_phase.size());
+    for (std::size_t j = 0; j < loop_phase.size(); ++j) {
+      const int bin = static_cast<int>(j) - 3;  // periodic padding so every sample has 4 neighbours
+      loop_phase[j] = start_phase + kTwoPi * bin / bins;
+      loop_force[j] = loop.force[static_cast<std::size_t>((bin + bins) % bins)];
+    }
+    double ss = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      const double cycle_phase = WrapToTwoPi(phase[i] - start_phase) + start_phase;
+      const std::size_t j = std::min<std::size_t>(static_cast<std::size_t>((cycle_phase - start_phase) / kTwoPi * bins) + 3,
+                                                  loop_phase.size() - 3);
+      const double r = force[i] - InterpolateCubic(loop_phase, loop_force, j, cycle_phase);
+      ss += r * r;
+    }
+    out.force_noise_N = std::sqrt(ss / static_cast<double>(end - begin) * cycles / (cycles - 1));
+  }
+
+  for (int k = 0; k < cycles; ++k) {
+    const std::size_t a = LowerBound(t, t_begin + k / f);
+    const std::size_t b = k + 1 == cycles ? end : LowerBound(t, t_begin + (k + 1) / f);
+    out.raw_cycle_displacement_m.emplace_back(x.begin() + static_cast<long>(a), x.begin() + static_cast<long>(b));
+    out.raw_cycle_force_N.emplace_back(force.begin() + static_cast<long>(a), force.begin() + static_cast<long>(b));
+  }
+  out.cycles_used = cycles;
+  out.metrics = ComputeLoopMetrics(loop);
+
+  // 7. Warnings.
+  if (out.metrics.energy_per_cycle < 0.0) {
+    out.reversed = true;
+    out.warnings.push_back(file + ": the loop runs the wrong way round (energy per cycle " +
+                           Rounded(out.metrics.energy_per_cycle) +
+                           " J < 0): the force looks like a reaction force; set data.force_sign = -1");
+  }
+  WarnIfClipped(file, "force", "N", m.force_N, 0, n, samples_per_cycle, &out.warnings);
+  WarnIfClipped(file, "displacement", "m", m.displacement_m, 0, n, samples_per_cycle, &out.warnings);
+  const double force_amplitude = std::hypot(out.metrics.first_harmonic_sin, out.metrics.first_harmonic_cos);
+  if (std::abs(out.force_drift_N) > options.drift_warning_fraction * force_amplitude) {
+    out.warnings.push_back(file + ": the force drifts by " + Rounded(out.force_drift_N) + " N over the used cycles (" +
+                           Percent(std::abs(out.force_drift_N) / force_amplitude) + " of the force amplitude " +
+                           Rounded(force_amplitude) + " N); the linear drift was removed");
+  }
+  if (std::abs(out.displacement_drift_m) > options.drift_warning_fraction * out.amplitude_m) {
+    out.warnings.push_back(file + ": the displacement drifts by " + Rounded(out.displacement_drift_m) +
+                           " m over the used cycles (" + Percent(std::abs(out.displacement_drift_m) / out.amplitude_m) +
+                           " of the stroke amplitude " + Rounded(out.amplitude_m) + " m); the linear drift was removed");
+  }
+  return out;
+}
+
+}  // namespace pneushield

@@ -1,0 +1,206 @@
+#include "cvode_integrator_impl.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield::sim_internal {
+namespace {
+std::string FlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string copy = name ? name : "unknown flag";
+  free(name);
+  return copy;
+}
+}  // namespace
+
+CvodeIntegrator::CvodeIntegrator(const ForceElement& element, const IntegratorSettings& settings,
+                                 int sensitivity_count)
+    : element_(element), settings_(settings), n_(element.StateSize()), sensitivity_count_(sensitivity_count) {
+  data_.element = &element;
+  data_.jacobian.assign(static_cast<std::size_t>(n_ * n_), 0.0);
+  Check(SUNContext_Create(nullptr, &context_), "SUNContext_Create");
+  y_ = N_VNew_Serial(n_, context_);
+  abstol_ = N_VNew_Serial(n_, context_);
+  PNEUSHIELD_CHECK(y_ && abstol_) << "N_VNew_Serial";
+  const std::vector<double> atol = element.AbsoluteTolerances(settings.atol_Pa);
+  for (int i = 0; i < n_; ++i) {
+    NV_Ith_S(abstol_, i) = atol[static_cast<std::size_t>(i)];
+    NV_Ith_S(y_, i) = 0.0;
+  }
+  matrix_ = SUNDenseMatrix(n_, n_, context_);
+  linear_solver_ = SUNLinSol_Dense(y_, matrix_, context_);
+  cvode_ = CVodeCreate(CV_BDF, context_);
+  PNEUSHIELD_CHECK(matrix_ && linear_solver_ && cvode_) << "SUNDIALS allocation";
+  if (sensitivity_count_ > 0) {
+    sens_ = N_VCloneVectorArray(sensitivity_count_, y_);
+    PNEUSHIELD_CHECK(sens_ != nullptr) << "N_VCloneVectorArray";
+  }
+}
+
+CvodeIntegrator::~CvodeIntegrator() {
+  if (cvode_) CVodeFree(&cvode_);
+  if (linear_solver_) SUNLinSolFree(linear_solver_);
+  if (matrix_) SUNMatDestroy(matrix_);
+  if (sens_) N_VDestroyVectorArray(sens_, sensitivity_count_);
+  if (abstol_) N_VDestroy(abstol_);
+  if (y_) N_VDestroy(y_);
+  if (context_) SUNContext_Free(&context_);
+}
+
+void CvodeIntegrator::Check(int flag, const char* call) const {
+  PNEUSHIELD_CHECK(flag >= 0) << call << " returned " << flag;
+}
+
+int CvodeIntegrator::Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* data = static_cast<CallbackData*>(user_data);
+  try {
+    const double x = data->stroke->Position(t);
+    const double x_dot = data->stroke->Velocity(t);
+    return data->element->Derivatives(x, x_dot, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+  } catch (...) {
+    data->error = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix jac, void* user_data, N_Vector,
+                              N_Vector, N_Vector) {
+  auto* data = static_cast<CallbackData*>(user_data);
+  try {
+    const double x = data->stroke->Position(t);
+    const double x_dot = data->stroke->Velocity(t);
+    if (!data->element->StateJacobian(x, x_dot, N_VGetArrayPointer(y), data->jacobian.data())) return 1;
+    const sunindextype n = SUNDenseMatrix_Rows(jac);
+    for (sunindextype i = 0; i < n; ++i)
+      for (sunindextype j = 0; j < n; ++j) SM_ELEMENT_D(jac, i, j) = data->jacobian[static_cast<std::size_t>(i * n + j)];
+    return 0;
+  } catch (...) {
+    data->error = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::SensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector, N_Vector* ys, N_Vector* ysdot,
+                                    void* user_data, N_Vector, N_Vector) {
+  // Initial-state sensitivities obey s' = J(t, y) s.
+  auto* data = static_cast<CallbackData*>(user_data);
+  try {
+    const double x = data->stroke->Position(t);
+    const double x_dot = data->stroke->Velocity(t);
+    if (!data->element->StateJacobian(x, x_dot, N_VGetArrayPointer(y), data->jacobian.data())) return 1;
+    const int n = static_cast<int>(N_VGetLength_Serial(y));
+    for (int k = 0; k < ns; ++k) {
+      const double* s = N_VGetArrayPointer(ys[k]);
+      double* sdot = N_VGetArrayPointer(ysdot[k]);
+      for (int i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (int j = 0; j < n; ++j) sum += data->jacobian[static_cast<std::size_t>(i * n + j)] * s[j];
+        sdot[i] = sum;
+      }
+    }
+    return 0;
+  } catch (...) {
+    data->error = std::current_exception();
+    return -1;
+  }
+}
+
+IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, double t1, const double* state0,
+                                             const double* sens0, const std::vector<double>& sample_times,
+                                             const SampleObserver& observer, double* state1, double* sens1) {
+  IntegrationResult result;
+  data_.stroke = &stroke;
+  data_.error = nullptr;
+  for (int i = 0; i < n_; ++i) NV_Ith_S(y_, i) = state0[i];
+  for (int k = 0; k < sensitivity_count_; ++k)
+    for (int i = 0; i < n_; ++i) NV_Ith_S(sens_[k], i) = sens0[k * n_ + i];
+
+  if (!initialised_) {
+    Check(CVodeInit(cvode_, Rhs, t0, y_), "CVodeInit");
+    Check(CVodeSetUserData(cvode_, &data_), "CVodeSetUserData");
+    Check(CVodeSVtolerances(cvode_, settings_.rtol, abstol_), "CVodeSVtolerances");
+    Check(CVodeSetLinearSolver(cvode_, linear_solver_, matrix_), "CVodeSetLinearSolver");
+    Check(CVodeSetJacFn(cvode_, Jacobian), "CVodeSetJacFn");
+    Check(CVodeSetMaxNumSteps(cvode_, settings_.max_steps), "CVodeSetMaxNumSteps");
+    Check(CVodeSetErrHandlerFn(cvode_, [](int, const char*, const char*, char*, void*) {}, nullptr),
+          "CVodeSetErrHandlerFn");
+    if (sensitivity_count_ > 0) {
+      Check(CVodeSensInit(cvode_, sensitivity_count_, CV_STAGGERED, SensitivityRhs, sens_), "CVodeSensInit");
+      Check(CVodeSensEEtolerances(cvode_), "CVodeSensEEtolerances");
+      // Sensitivities feed Newton and a first-order correction only; the state's error control suffices.
+      Check(CVodeSetSensErrCon(cvode_, SUNFALSE), "CVodeSetSensErrCon");
+    }
+    initialised_ = true;
+  } else {
+    Check(CVodeReInit(cvode_, t0, y_), "CVodeReInit");
+    if (sensitivity_count_ > 0) Check(CVodeSensReInit(cvode_, CV_STAGGERED, sens_), "CVodeSensReInit");
+  }
+  Check(CVodeSetStopTime(cvode_, t1), "CVodeSetStopTime");
+
+  std::vector<double> sample_state(static_cast<std::size_t>(n_));
+  std::vector<double> sample_sens(static_cast<std::size_t>(n_ * sensitivity_count_));
+  N_Vector dky = N_VClone(y_);
+  N_Vector* dky_sens = sensitivity_count_ > 0 ? N_VCloneVectorArray(sensitivity_count_, y_) : nullptr;
+  auto emit = [&](std::size_t index, double t, N_Vector state, N_Vector* sens) {
+    for (int i = 0; i < n_; ++i) sample_state[static_cast<std::size_t>(i)] = NV_Ith_S(state, i);
+    for (int k = 0; k < sensitivity_count_; ++k)
+      for (int i = 0; i < n_; ++i) sample_sens[static_cast<std::size_t>(k * n_ + i)] = NV_Ith_S(sens[k], i);
+    observer(index, t, sample_state.data(), sensitivity_count_ > 0 ? sample_sens.data() : nullptr);
+  };
+
+  std::size_t next = 0;
+  while (next < sample_times.size() && sample_times[next] <= t0) {
+    if (observer) emit(next, t0, y_, sens_);
+    ++next;
+  }
+  double t = t0;
+  while (t < t1) {
+    const int flag = CVode(cvode_, t1, y_, &t, CV_ONE_STEP);
+    if (data_.error) {
+      N_VDestroy(dky);
+      if (dky_sens) N_VDestroyVectorArray(dky_sens, sensitivity_count_);
+      std::rethrow_exception(data_.error);
+    }
+    if (flag < 0) {
+      result.ok = false;
+      result.message = std::string("CVode failed at t = ") + FormatNumber(t) + " s: " + FlagName(flag);
+      break;
+    }
+    while (next < sample_times.size() && sample_times[next] <= t) {
+      const double ts = sample_times[next];
+      int f = CVodeGetDky(cvode_, ts, 0, dky);
+      if (f >= 0 && sensitivity_count_ > 0) f = CVodeGetSensDky(cvode_, ts, 0, dky_sens);
+      if (f < 0) {
+        result.ok = false;
+        result.message = std::string("CVodeGetDky failed: ") + FlagName(f);
+        break;
+      }
+      if (observer) emit(next, ts, dky, dky_sens);
+      ++next;
+    }
+    if (!result.ok) break;
+  }
+  long steps = 0;
+  CVodeGetNumSteps(cvode_, &steps);
+  result.steps = steps;
+  if (result.ok) {
+    for (int i = 0; i < n_; ++i) state1[i] = NV_Ith_S(y_, i);
+    if (sensitivity_count_ > 0) {
+      const int f = CVodeGetSens(cvode_, &t, sens_);
+      if (f < 0) {
+        result.ok = false;
+        result.message = std::string("CVodeGetSens failed: ") + FlagName(f);
+      } else {
+        for (int k = 0; k < sensitivity_count_; ++k)
+          for (int i = 0; i < n_; ++i) sens1[k * n_ + i] = NV_Ith_S(sens_[k], i);
+      }
+    }
+  }
+  N_VDestroy(dky);
+  if (dky_sens) N_VDestroyVectorArray(dky_sens, sensitivity_count_);
+  return result;
+}
+
+}  // namespace pneushield::sim_internal

@@ -1,0 +1,82 @@
+#pragma once
+// CVODES (BDF, dense direct linear solver, analytic Jacobian) integrating a ForceElement under a Stroke,
+// with optional forward sensitivities with respect to initial-state directions. Private to sim/: every
+// SUNDIALS handle is owned here through RAII.
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <exception>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pneushield/model/force_element.hpp"
+#include "pneushield/sim/excitation.hpp"
+
+namespace pneushield::sim_internal {
+
+struct IntegratorSettings {
+  double rtol = 1e-9;
+  double atol_Pa = 1e-6;
+  long max_steps = 200000;
+};
+
+struct IntegrationResult {
+  bool ok = true;
+  std::string message;  // names the SUNDIALS call and its flag when !ok
+  long steps = 0;
+};
+
+// Observer at each requested sample time: state (n) and, with sensitivities, the n x Ns matrix
+// column-major (column j = d state / d direction j).
+using SampleObserver = std::function<void(std::size_t index, double t, const double* state, const double* sens)>;
+
+class CvodeIntegrator {
+ public:
+  CvodeIntegrator(const ForceElement& element, const IntegratorSettings& settings, int sensitivity_count);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  // Integrates from t0 to t1 under the stroke. sens0 / sens1: n x Ns column-major, ignored when Ns == 0.
+  // sample_times must be sorted within [t0, t1].
+  IntegrationResult Integrate(const Stroke& stroke, double t0, double t1, const double* state0,
+                              const double* sens0, const std::vector<double>& sample_times,
+                              const SampleObserver& observer, double* state1, double* sens1);
+
+  int sensitivity_count() const { return sensitivity_count_; }
+
+ private:
+  struct CallbackData {
+    const ForceElement* element = nullptr;
+    const Stroke* stroke = nullptr;
+    std::vector<double> jacobian;
+    std::exception_ptr error;
+  };
+  static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
+  static int Jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* user_data, N_Vector,
+                      N_Vector, N_Vector);
+  static int SensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* ys, N_Vector* ysdot,
+                            void* user_data, N_Vector, N_Vector);
+  void Check(int flag, const char* call) const;
+
+  const ForceElement& element_;
+  IntegratorSettings settings_;
+  int n_;
+  int sensitivity_count_;
+  CallbackData data_;
+  SUNContext context_ = nullptr;
+  N_Vector y_ = nullptr;
+  N_Vector abstol_ = nullptr;
+  N_Vector* sens_ = nullptr;
+  SUNMatrix matrix_ = nullptr;
+  SUNLinearSolver linear_solver_ = nullptr;
+  void* cvode_ = nullptr;
+  bool initialised_ = false;
+};
+
+}  // namespace pneushield::sim_internal

@@ -1,0 +1,134 @@
+#include "pneushield/sim/device.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield {
+
+Device::Device(const Windshield& windshield) : windshield_(std::make_shared<Windshield>(windshield)) {}
+Device::Device(const MaxwellDamper& damper) : damper_(std::make_shared<MaxwellDamper>(damper)) {}
+Device::Device(const WindshieldParams& params, ExcitationMode mode)
+    : windshield_(std::make_shared<Windshield>(params, mode)) {}
+Device::Device(const MaxwellDamperParams& params) : damper_(std::make_shared<MaxwellDamper>(params)) {}
+
+ExcitationMode Device::mode() const {
+  return windshield_ ? windshield_->mode() : ExcitationMode::kLongitudinal;
+}
+
+std::string Device::Description() const {
+  if (damper_) return "Maxwell damper (" + ToString(damper_->params().law) + ")";
+  return std::to_string(windshield_->params().subunit_count) + " subunit(s), " + ToString(windshield_->mode());
+}
+
+LoopResponse Device::RespondSinusoid(double frequency_Hz, double amplitude, const SolverOptions& options,
+                                     const WarmStart* warm) const {
+  return Respond(SinusoidalStroke(amplitude, frequency_Hz), options, warm);
+}
+
+LoopResponse Device::Respond(const Stroke& stroke, const SolverOptions& options, const WarmStart* warm) const {
+  LoopResponse out;
+  out.status = SolveStatus::kConverged;
+  const std::size_t samples = static_cast<std::size_t>(options.samples_per_period);
+  out.loop.force.assign(samples, 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  auto absorb = [&](const PeriodicResponse& r) {
+    out.periods_integrated += r.periods_integrated;
+    out.min_pressure_ratio = std::min(out.min_pressure_ratio, r.min_pressure_ratio);
+    out.warm_start.push_back(r.shooting_state);
+    if (!r.ok() && out.ok()) {
+      out.status = r.status;
+      out.message = r.message;
+    }
+  };
+
+  if (damper_) {
+    const PeriodicResponse r =
+        SolvePeriodicSteadyState(*damper_, stroke, options, warm && !warm->empty() ? &(*warm)[0] : nullptr);
+    absorb(r);
+    if (r.ok()) {
+      out.time_s = r.time_s;
+      out.loop.displacement = r.displacement;
+      out.loop.force = r.force;
+      out.pressure_a_Pa.assign(samples, nan);
+      out.pressure_b_Pa.assign(samples, nan);
+    }
+  } else {
+    const Windshield& w = *windshield_;
+    const bool half_wave = stroke.HalfWaveSymmetric();
+    std::size_t warm_index = 0;
+    bool reference_set = false;
+    for (const SubunitGroup& group : w.groups()) {
+      // With half-wave symmetry, the -y side follows the +y orbit half a period later.
+      const int sides = (half_wave || group.count_negative == 0 || group.count_positive == 0) ? 1 : 2;
+      for (int side = 0; side < sides; ++side) {
+        const bool positive = sides == 1 ? group.count_positive > 0 || half_wave : side == 0;
+        const double sign = positive ? 1.0 : -1.0;
+        const std::unique_ptr<Stroke> sub_stroke = stroke.Scaled(sign * group.lever_arm_m);
+        const std::vector<double>* z0 =
+            warm && warm_index < warm->size() && !(*warm)[warm_index].empty() ? &(*warm)[warm_index] : nullptr;
+        ++warm_index;
+        const PeriodicResponse r = SolvePeriodicSteadyState(w.subunit(), *sub_stroke, options, z0);
+        absorb(r);
+        if (!r.ok()) break;
+        if (out.time_s.empty()) out.time_s = r.time_s;
+        const std::size_t n = static_cast<std::size_t>(r.state_size);
+        if (!reference_set) {
+          out.pressure_a_Pa.resize(samples);
+          out.pressure_b_Pa.resize(samples);
+          for (std::size_t j = 0; j < samples; ++j)
+            w.subunit().ChamberPressures(&r.state[j * n], &out.pressure_a_Pa[j], &out.pressure_b_Pa[j]);
+          reference_set = true;
+        }
+        for (std::size_t j = 0; j < samples; ++j) {
+          const double swing = std::abs(r.state[j * n] - r.state[j * n + 1]);
+          out.max_pressure_swing_Pa = std::max(out.max_pressure_swing_Pa, swing);
+        }
+        if (sides == 1) {
+          const double weight_plus = w.OutputWeight(group, true);
+          const double weight_minus = w.OutputWeight(group, false);
+          // Positive side (or the only side) integrated with stroke +arm*x; a negative-only group was
+          // integrated with -arm*x, so its weight carries the sign.
+          const bool integrated_positive = positive;
+          for (std::size_t j = 0; j < samples; ++j) {
+            const double f = r.force[j];
+            if (integrated_positive) {
+              out.loop.force[j] += weight_plus * f;
+              if (weight_minus != 0.0) out.loop.force[j] += weight_minus * r.force[(j + samples / 2) % samples];
+            } else {
+              out.loop.force[j] += weight_minus * f;
+            }
+          }
+        } else {
+          const double weight = w.OutputWeight(group, positive);
+          for (std::size_t j = 0; j < samples; ++j) out.loop.force[j] += weight * r.force[j];
+        }
+      }
+      if (!out.ok()) break;
+    }
+    if (out.ok()) {
+      out.loop.displacement.resize(samples);
+      for (std::size_t j = 0; j < samples; ++j) out.loop.displacement[j] = stroke.Position(out.time_s[j]);
+    }
+  }
+
+  if (out.ok()) {
+    if (const auto* sine = dynamic_cast<const SinusoidalStroke*>(&stroke)) {
+      out.loop.frequency_Hz = sine->frequency_Hz();
+      out.loop.amplitude = std::abs(sine->amplitude());
+      out.loop.phase_of_first_sample_rad = sine->phase_rad() + (sine->amplitude() < 0 ? M_PI : 0.0);
+      if (out.loop.amplitude > 0.0) {
+        out.metrics = ComputeLoopMetrics(out.loop);
+        out.has_metrics = true;
+      }
+    } else {
+      out.loop.frequency_Hz = 1.0 / stroke.Period();
+    }
+  }
+  return out;
+}
+
+}  // namespace pneushield

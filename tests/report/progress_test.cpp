@@ -1,0 +1,130 @@
+#include "pneushield/report/progress.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield {
+namespace {
+
+std::vector<nlohmann::json> ParseLines(const std::string& text) {
+  std::vector<nlohmann::json> events;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) events.push_back(nlohmann::json::parse(line));  // throws if not JSON
+  return events;
+}
+
+TEST(Progress, ModeFromString) {
+  EXPECT_EQ(ProgressModeFromString("auto"), ProgressMode::kAuto);
+  EXPECT_EQ(ProgressModeFromString("jsonl"), ProgressMode::kJsonLines);
+  EXPECT_EQ(ProgressModeFromString("quiet"), ProgressMode::kQuiet);
+  try {
+    ProgressModeFromString("bar");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("auto, jsonl, quiet"), std::string::npos);
+  }
+}
+
+TEST(Progress, JsonLinesAreJsonWithMonotoneCounts) {
+  std::ostringstream out;
+  {
+    ProgressReporter progress("sweep", 1000, ProgressMode::kJsonLines, &out);
+    progress.SetMinInterval(std::chrono::steady_clock::duration::zero());
+    std::vector<std::thread> workers;
+    for (int t = 0; t < 4; ++t) {
+      workers.emplace_back([&] {
+        for (int i = 0; i < 250; ++i) progress.Advance();
+      });
+    }
+    progress.Message("halfway \"there\"");
+    for (auto& w : workers) w.join();
+  }  // destructor finishes
+  const auto events = ParseLines(out.str());
+  ASSERT_GE(events.size(), 2u);
+  std::size_t last_done = 0;
+  int messages = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const auto& e = events[i];
+    if (e["event"] == "message") {
+      EXPECT_EQ(e["text"], "halfway \"there\"");
+      ++messages;
+      continue;
+    }
+    EXPECT_EQ(e["task"], "sweep");
+    EXPECT_EQ(e["total"], 1000);
+    EXPECT_TRUE(e.contains("elapsed_s"));
+    EXPECT_TRUE(e.contains("rate_per_s"));
+    const auto done = e["done"].get<std::size_t>();
+    EXPECT_GE(done, last_done);
+    last_done = done;
+    if (e["event"] == "progress") {
+      EXPECT_TRUE(e.contains("eta_s"));
+    } else {
+      EXPECT_EQ(e["event"], "done");
+      EXPECT_EQ(i, events.size() - 1);
+    }
+  }
+  EXPECT_EQ(messages, 1);
+  EXPECT_EQ(events.back()["event"], "done");
+  EXPECT_EQ(events.back()["done"], 1000);
+}
+
+TEST(Progress, JsonLinesThrottledByDefault) {
+  std::ostringstream out;
+  ProgressReporter progress("fit", 100, ProgressMode::kJsonLines, &out);
+  for (int i = 0; i < 100; ++i) progress.Advance();
+  progress.Finish();
+  progress.Finish();  // idempotent
+  progress.Advance();  // ignored after Finish
+  const auto events = ParseLines(out.str());
+  ASSERT_EQ(events.size(), 1u);  // finished well within the first second: only "done"
+  EXPECT_EQ(events[0]["event"], "done");
+  EXPECT_EQ(events[0]["done"], 100);
+}
+
+TEST(Progress, QuietPrintsNothing) {
+  std::ostringstream out;
+  {
+    ProgressReporter progress("x", 10, ProgressMode::kQuiet, &out, /*out_is_terminal=*/true);
+    for (int i = 0; i < 10; ++i) progress.Advance();
+    progress.Message("hello");
+  }
+  EXPECT_EQ(out.str(), "");
+}
+
+TEST(Progress, AutoOnNonTerminalPrintsNothing) {
+  std::ostringstream out;
+  {
+    ProgressReporter progress("x", 10, ProgressMode::kAuto, &out, /*out_is_terminal=*/false);
+    for (int i = 0; i < 10; ++i) progress.Advance();
+    progress.Message("hello");
+  }
+  EXPECT_EQ(out.str(), "");
+}
+
+TEST(Progress, AutoOnTerminalDrawsBar) {
+  std::ostringstream out;
+  {
+    ProgressReporter progress("sweep", 4, ProgressMode::kAuto, &out, /*out_is_terminal=*/true);
+    progress.SetMinInterval(std::chrono::steady_clock::duration::zero());
+    progress.Advance(2);
+    progress.Message("note");
+    progress.Advance(2);
+  }
+  const std::string text = out.str();
+  EXPECT_NE(text.find("sweep ["), std::string::npos);
+  EXPECT_NE(text.find("2/4"), std::string::npos);
+  EXPECT_NE(text.find("note\n"), std::string::npos);
+  EXPECT_NE(text.find("100% 4/4"), std::string::npos);
+  EXPECT_EQ(text.back(), '\n');
+}
+
+}  // namespace
+}  // namespace pneushield
