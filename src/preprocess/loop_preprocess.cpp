@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <cstdlib>
+#include <cstdio>
 #include <unsupported/Eigen/FFT>
 
 #include "pneushield/core/error.hpp"
@@ -117,7 +119,7 @@ double BrentMinimize(const std::function<double(double)>& f, double a, double b,
   double d = 0.0, e = 0.0;
   for (int iteration = 0; iteration < 200; ++iteration) {
     const double mid = 0.5 * (a + b);
-    const double tol1 = x_tolerance + 1e-12 * std::abs(x);
+    const double tol1 = x_tolerance;
     const double tol2 = 2.0 * tol1;
     if (std::abs(x - mid) <= tol2 - 0.5 * (b - a)) break;
     bool golden = true;
@@ -239,7 +241,8 @@ StrokeFit FitStroke(const std::vector<double>& t, const std::vector<double>& x, 
     return FitHarmonicsWithDrift(t, x, begin, end, kTwoPi * f, 1, t_mid).residual_ss;
   };
   const double half_width = std::min(0.5 / duration, 0.5 * f_guess);
-  const double f = BrentMinimize(residual, f_guess - half_width, f_guess + half_width, 1e-10 * f_guess);
+  // 1e-9 relative: below it the residual is flat to rounding.
+  const double f = BrentMinimize(residual, f_guess - half_width, f_guess + half_width, 1e-9 * f_guess);
   return FitStrokeAtFrequency(t, x, begin, end, kTwoPi * f);
 }
 
@@ -264,6 +267,16 @@ double InterpolateCubic(const std::vector<double>& phase, const std::vector<doub
     sum += weight * v[a];
   }
   return sum;
+}
+
+// 4-point Lagrange interpolation of periodic, uniformly spaced values at fractional index `position`.
+double InterpolatePeriodicCubic(const std::vector<double>& values, double position) {
+  const int count = static_cast<int>(values.size());
+  const int j = static_cast<int>(std::floor(position));
+  const double s = position - j;
+  const auto at = [&](int k) { return values[static_cast<std::size_t>(((j + k) % count + count) % count)]; };
+  return -s * (s - 1) * (s - 2) / 6 * at(-1) + (s + 1) * (s - 1) * (s - 2) / 2 * at(0) -
+         (s + 1) * s * (s - 2) / 2 * at(1) + (s + 1) * s * (s - 1) / 6 * at(2);
 }
 
 // Values of y at phases start + 2*pi*(k + j/bins), k < cycles, j < bins; row-major by cycle.
@@ -443,6 +456,7 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
     const std::vector<double> x_change = RelativeCycleChanges(x_cycles, record_fit.Amplitude());
     const std::vector<double> f_change = RelativeCycleChanges(f_cycles, Median(force_scales));
     const auto change = [&](int k) { return std::max(x_change[static_cast<std::size_t>(k)], f_change[static_cast<std::size_t>(k)]); };
+    if (std::getenv("PS_DEBUG")) { for (int k = 0; k + 1 < record_cycles; ++k) std::fprintf(stderr, " [%d x=%.4f f=%.4f]", k, x_change[k], f_change[k]); std::fprintf(stderr, "\n"); }
     while (dropped < record_cycles - options.min_cycles && change(dropped) > options.transient_tolerance) ++dropped;
     if (dropped > 0 && change(dropped) > options.transient_tolerance) {
       out.warnings.push_back(file + ": the start-up transient did not settle: consecutive cycles still differ by " +
@@ -518,24 +532,13 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
 
   // 6. Per-sample noise: residual of the samples about the averaged loop; the loop holds 1/cycles of each
   // sample's own noise, hence the cycles/(cycles - 1) correction.
-  {
-    std::vector<double> loop_phase(static_cast<std::size_t>(bins) + 6);
-    std::vector<double> loop_force(loop_phase.size());
-    for (std::size_t j = 0; j < loop_phase.size(); ++j) {
-      const int bin = static_cast<int>(j) - 3;  // periodic padding so every sample has 4 neighbours
-      loop_phase[j] = start_phase + kTwoPi * bin / bins;
-      loop_force[j] = loop.force[static_cast<std::size_t>((bin + bins) % bins)];
-    }
-    double ss = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-      const double cycle_phase = WrapToTwoPi(phase[i] - start_phase) + start_phase;
-      const std::size_t j = std::min<std::size_t>(static_cast<std::size_t>((cycle_phase - start_phase) / kTwoPi * bins) + 3,
-                                                  loop_phase.size() - 3);
-      const double r = force[i] - InterpolateCubic(loop_phase, loop_force, j, cycle_phase);
-      ss += r * r;
-    }
-    out.force_noise_N = std::sqrt(ss / static_cast<double>(end - begin) * cycles / (cycles - 1));
+  double residual_ss = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double position = WrapToTwoPi(phase[i] - start_phase) / kTwoPi * bins;
+    const double r = force[i] - InterpolatePeriodicCubic(loop.force, position);
+    residual_ss += r * r;
   }
+  out.force_noise_N = std::sqrt(residual_ss / static_cast<double>(end - begin) * cycles / (cycles - 1));
 
   for (int k = 0; k < cycles; ++k) {
     const std::size_t a = LowerBound(t, t_begin + k / f);

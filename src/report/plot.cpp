@@ -221,9 +221,11 @@ class Script {
     out_ << "set title " << Quote(title) << "\n"
          << "set xlabel " << Quote(x_label) << "\n"
          << "set ylabel " << Quote(y_label) << "\n"
-         << "unset logscale\n";
-    if (log_x) out_ << "set logscale x 10\n";
-    if (log_y) out_ << "set logscale y 10\n";
+         << "unset logscale\n"
+         << "set offsets 0, 0, 0, 0\n";
+    // Log axes would otherwise round out to whole decades, wasting most of the frame.
+    out_ << (log_x ? "set logscale x 10\nset autoscale xfix\n" : "set autoscale x\n");
+    out_ << (log_y ? "set logscale y 10\nset autoscale yfix\n" : "set autoscale y\n");
     out_ << "set grid xtics ytics mxtics mytics lc rgb '#E0E0E0' lw 0.5, lc rgb '#F0F0F0' lw 0.5\n"
          << "set mxtics\nset mytics\n"
          << "set border lc rgb '#404040'\n";
@@ -277,7 +279,7 @@ bool AppendPlot(Script* script, const PlotSpec& spec) {
       continue;
     }
     const int color = s.color_index >= 0 ? s.color_index : next_color++;
-    out << " lc rgb '" << kPalette[color % kPaletteSize] << "' lw 1.5" << (points ? " pt 7 ps 0.5" : "");
+    out << " lc rgb '" << kPalette[color % kPaletteSize] << "' lw 1.5" << (points ? " pt 7 ps 0.7" : "");
     if (s.title.empty()) {
       out << " notitle";
     } else {
@@ -351,6 +353,9 @@ std::optional<std::string> RenderHeatmap(const HeatmapSpec& spec, const fs::path
   script.raw() << "set palette defined (0 '#440154', 1 '#3B528B', 2 '#21908C', 3 '#5DC963', 4 '#FDE725')\n"
                << "set cblabel " << Quote(spec.z_label) << "\n"
                << "set colorbox\n"
+               // Tight range plus a small margin so edge points are not clipped by the frame.
+               << "set autoscale fix\n"
+               << "set offsets graph 0.03, graph 0.03, graph 0.03, graph 0.03\n"
                << "plot " << block << " using 1:2:3 with points pt 5 ps 1.2 lc palette notitle\n";
   return Render(svg_path, temp, script.str());
 }

@@ -81,8 +81,11 @@ TEST_F(PlotTest, RendersSvg) {
   const auto warning = RenderPlot(Sample(), svg);
   ASSERT_FALSE(warning) << *warning;
   const std::string text = ReadAll(svg);
+  EXPECT_EQ(text.rfind("<?xml", 0), 0u);
   EXPECT_NE(text.find("<svg"), std::string::npos);
-  EXPECT_NE(text.find("</svg>"), std::string::npos);
+  const auto close = text.rfind("</svg>");
+  ASSERT_NE(close, std::string::npos);
+  EXPECT_EQ(text.find_first_not_of(" \n", close + 6), std::string::npos);  // nothing after the root
   EXPECT_NE(text.find("displacement [mm]"), std::string::npos);
   EXPECT_EQ(Listing(), std::vector<std::string>{"loop.svg"});  // no temp or .dat files
   EXPECT_FALSE(fs::exists("injected"));

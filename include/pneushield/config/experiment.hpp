@@ -1,0 +1,76 @@
+#pragma once
+// Experiment configs (JSON): one file drives any command and reproduces it. Strict: unknown keys are
+// errors naming their path; units are in the key names. See docs/config.md for every key.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pneushield/model/maxwell_damper.hpp"
+#include "pneushield/model/windshield.hpp"
+#include "pneushield/sim/device.hpp"
+#include "pneushield/sim/periodic_steady_state.hpp"
+
+namespace pneushield {
+
+enum class ModelFamily { kWindshield, kMaxwell };
+ModelFamily ModelFamilyFromString(const std::string& name);  // "windshield", "maxwell"
+std::string ToString(ModelFamily family);
+
+struct ExcitationConfig {
+  ExcitationMode mode = ExcitationMode::kLongitudinal;
+  std::vector<double> frequencies_Hz;
+  std::vector<double> amplitudes;  // m (longitudinal) or rad (yaw)
+};
+
+struct OutputOptions {
+  bool loops = false;  // one loop CSV per condition
+  bool plots = true;   // SVG plots through gnuplot (skipped with a warning when gnuplot is missing)
+};
+
+// A variant of the base experiment (characterize): a label and overrides merged over the base config.
+struct Variant {
+  std::string label;
+  nlohmann::json overrides;
+};
+
+struct ExperimentConfig {
+  std::string kind;  // simulate | characterize | loops | fit | design | explore
+  std::string name;
+  std::string description;
+  ModelFamily model = ModelFamily::kWindshield;
+  WindshieldParams windshield;
+  MaxwellDamperParams damper;
+  ExcitationConfig excitation;
+  SolverOptions solver;
+  OutputOptions output;
+  std::vector<Variant> variants;
+  // Sections owned by other modules, validated by them (data, fit, design, explore).
+  nlohmann::json data, fit, design, explore, simulate;
+  nlohmann::json raw;  // after --set overrides, before defaults
+  std::filesystem::path source;  // config file, empty for in-memory configs
+
+  Device MakeDevice() const;
+  // All keys with defaults filled in (config.resolved.json); re-reading it gives the same experiment.
+  nlohmann::json Resolved() const;
+};
+
+// Applies "key.path=value" (value parsed as JSON, else taken as a string). Throws InputError.
+void ApplyOverride(nlohmann::json* config, const std::string& assignment);
+
+// Parses and validates the common sections; module sections are kept raw.
+ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesystem::path& source = {});
+// Reads the file (InputError naming file:line:column on a JSON syntax error), applies overrides, parses.
+ExperimentConfig LoadExperiment(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+nlohmann::json ReadJsonFile(const std::filesystem::path& file);
+
+nlohmann::json ToJson(const SubunitParams& params);
+nlohmann::json ToJson(const MaxwellDamperParams& params);
+nlohmann::json ToJson(const SolverOptions& options);
+// Parse one section (also used by fit/design to read parameter overrides).
+SubunitParams ParseSubunit(const nlohmann::json& section, const std::string& path, const SubunitParams& base = {});
+MaxwellDamperParams ParseDamper(const nlohmann::json& section, const std::string& path,
+                                const MaxwellDamperParams& base = {});
+SolverOptions ParseSolver(const nlohmann::json& section, const std::string& path);
+
+}  // namespace pneushield
