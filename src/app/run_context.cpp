@@ -23,21 +23,29 @@ void WriteRunRecords(const OutputDirectory& out, const RunContext& context, cons
   out.WriteJson("provenance.json", MakeProvenance(info));
 }
 
+namespace {
+std::filesystem::path PreparePlotPath(const OutputDirectory& out, const std::string& name) {
+  const std::filesystem::path path = out.File(name);
+  std::filesystem::create_directories(path.parent_path());
+  return path;
+}
+}  // namespace
+
 void PlotCollector::Record(const std::string& name, const std::optional<std::string>& warning) {
   if (warning) warnings_.push_back(*warning);
   else written_.push_back(name);
 }
 
 void PlotCollector::Plot(const std::string& name, const PlotSpec& spec) {
-  if (enabled_) Record(name, RenderPlot(spec, out_.File(name)));
+  if (enabled_) Record(name, RenderPlot(spec, PreparePlotPath(out_, name)));
 }
 
 void PlotCollector::Panels(const std::string& name, const std::vector<PlotSpec>& panels, const std::string& title) {
-  if (enabled_) Record(name, RenderPanels(panels, title, out_.File(name)));
+  if (enabled_) Record(name, RenderPanels(panels, title, PreparePlotPath(out_, name)));
 }
 
 void PlotCollector::Heatmap(const std::string& name, const HeatmapSpec& spec) {
-  if (enabled_) Record(name, RenderHeatmap(spec, out_.File(name)));
+  if (enabled_) Record(name, RenderHeatmap(spec, PreparePlotPath(out_, name)));
 }
 
 std::ostream& LogStream(const RunContext& context) { return context.log ? *context.log : std::cout; }

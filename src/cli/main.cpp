@@ -1,2 +1,211 @@
+// pneushield command line: parses arguments and dispatches; no logic of its own.
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
 #include <iostream>
-int main() { std::cerr << "pneushield: CLI under construction\n"; return 3; }
+#include <string>
+#include <vector>
+
+#include "pneushield/app/jobs.hpp"
+#include "pneushield/build_info.hpp"
+#include "pneushield/core/error.hpp"
+
+namespace {
+
+using pneushield::RunContext;
+
+struct CommonOptions {
+  std::string config;
+  std::string out;
+  std::vector<std::string> sets;
+  int threads = 1;
+  std::string progress = "auto";
+  std::string shard;
+};
+
+void AddCommon(CLI::App* command, CommonOptions* o, bool config_required) {
+  auto* config = command->add_option("--config,-c", o->config, "experiment config (JSON)");
+  if (config_required) config->required();
+  command->add_option("--out,-o", o->out, "output folder (default: results/<config name>)");
+  command->add_option("--set", o->sets, "override a config key: key.path=value (JSON value)")->take_all();
+  command->add_option("--threads,-j", o->threads, "worker threads")->check(CLI::Range(1, 1024));
+  command->add_option("--progress", o->progress, "progress on stderr: auto (bar on a terminal), jsonl, quiet")
+      ->check(CLI::IsMember({"auto", "jsonl", "quiet"}));
+}
+
+std::filesystem::path DefaultOut(const CommonOptions& o, const pneushield::ExperimentConfig* config) {
+  if (!o.out.empty()) return o.out;
+  std::string stem = config && !config->name.empty() ? config->name : std::filesystem::path(o.config).stem().string();
+  if (stem.empty()) stem = "run";
+  return std::filesystem::path("results") / stem;
+}
+
+RunContext MakeContext(const std::string& command, const CommonOptions& o, const std::vector<std::string>& argv,
+                       const std::filesystem::path& out) {
+  RunContext context;
+  context.command = command;
+  context.arguments = argv;
+  context.out_dir = out;
+  context.threads = o.threads;
+  context.progress = pneushield::ProgressModeFromString(o.progress);
+  if (!o.shard.empty()) context.shard = o.shard;
+  return context;
+}
+
+pneushield::ExperimentConfig Load(const CommonOptions& o, const std::string& forced_kind) {
+  std::vector<std::string> sets = o.sets;
+  if (!forced_kind.empty()) {
+    const auto raw = pneushield::ReadJsonFile(o.config);
+    if (raw.is_object() && raw.contains("kind") && raw["kind"] != forced_kind)
+      std::cerr << "note: " << o.config << " has kind " << raw["kind"].dump() << "; running it as \"" << forced_kind
+                << "\"\n";
+    sets.insert(sets.begin(), "kind=\"" + forced_kind + "\"");
+  }
+  return pneushield::LoadExperiment(o.config, sets);
+}
+
+int Main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);
+  CLI::App app{"pneushield: pneumatic vibration-damping windshield between train car bodies - model, fit, design"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("pneushield ") + pneushield::build_info::kVersion);
+
+  std::vector<CommonOptions> options(12);
+  std::size_t k = 0;
+  struct KindCommand {
+    const char* name;
+    const char* help;
+  };
+  const KindCommand kinds[] = {
+      {"simulate", "periodic steady-state loops at given conditions (and synthetic test-rig CSVs)"},
+      {"characterize", "dynamic characteristics over a frequency x amplitude grid"},
+      {"fit", "identify model parameters from measured loops (Ceres)"},
+      {"design", "search orifice, volumes and subunit count for a stiffness/damping target (NLopt)"},
+      {"explore", "design-space sweep: journaled, resumable, shardable"}};
+  std::vector<std::pair<CLI::App*, CommonOptions*>> kind_commands;
+  bool measurement_csv = false;
+  for (const auto& kind : kinds) {
+    CLI::App* command = app.add_subcommand(kind.name, kind.help);
+    CommonOptions* o = &options[k++];
+    AddCommon(command, o, true);
+    if (std::string(kind.name) == "explore") command->add_option("--shard", o->shard, "evaluate slice i of N (i/N, 0-based)");
+    if (std::string(kind.name) == "simulate")
+      command->add_flag("--measurement-csv", measurement_csv,
+                        "also write lab-style measurement CSVs (settings under simulate.measurement)");
+    kind_commands.emplace_back(command, o);
+  }
+
+  CLI::App* loops = app.add_subcommand("loops", "metrics of measured loops (CSV files or a loops config)");
+  CommonOptions* loops_options = &options[k++];
+  AddCommon(loops, loops_options, false);
+  std::vector<std::string> loop_files;
+  loops->add_option("files", loop_files, "measurement CSV files with a header row");
+
+  CLI::App* run = app.add_subcommand("run", "run any experiment config (dispatch on its kind)");
+  CommonOptions* run_options = &options[k++];
+  AddCommon(run, run_options, false);
+  std::string run_file;
+  run->add_option("experiment", run_file, "experiment config (JSON)");
+  run->add_option("--shard", run_options->shard, "explore: evaluate slice i of N");
+
+  CLI::App* validate = app.add_subcommand("validate", "check a config and print what it would run");
+  CommonOptions* validate_options = &options[k++];
+  AddCommon(validate, validate_options, false);
+  std::string validate_file;
+  validate->add_option("experiment", validate_file, "experiment config (JSON)");
+
+  CLI::App* merge = app.add_subcommand("merge", "merge explore shards into one results table");
+  CommonOptions* merge_options = &options[k++];
+  merge->add_option("--out,-o", merge_options->out, "output folder")->required();
+  std::vector<std::string> shard_dirs;
+  merge->add_option("shards", shard_dirs, "shard output folders")->required();
+
+  CLI::App* reproduce = app.add_subcommand("reproduce", "re-run a finished run's resolved config and compare tables");
+  CommonOptions* reproduce_options = &options[k++];
+  std::string reproduce_dir;
+  reproduce->add_option("run_dir", reproduce_dir, "output folder of a finished run")->required();
+  reproduce->add_option("--out,-o", reproduce_options->out, "folder for the re-run (default: <run_dir>.reproduced)");
+  reproduce->add_option("--threads,-j", reproduce_options->threads, "worker threads")->check(CLI::Range(1, 1024));
+
+  CLI::App* version = app.add_subcommand("version", "print version, commit and library versions");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : pneushield::kExitBadInput;
+  }
+
+  if (version->parsed()) {
+    std::cout << "pneushield " << pneushield::build_info::kVersion << " (commit " << pneushield::build_info::kGitCommit
+              << ")\n";
+    return 0;
+  }
+  for (auto& [command, o] : kind_commands) {
+    if (!command->parsed()) continue;
+    if (command->get_name() == "simulate" && measurement_csv) o->sets.push_back("simulate.measurement.enabled=true");
+    const auto config = Load(*o, command->get_name());
+    return pneushield::RunExperiment(config, MakeContext(command->get_name(), *o, args, DefaultOut(*o, &config)));
+  }
+  if (loops->parsed()) {
+    if (!loops_options->config.empty()) {
+      if (!loop_files.empty()) throw pneushield::InputError("loops: give either --config or CSV files, not both");
+      const auto config = Load(*loops_options, "loops");
+      return pneushield::RunExperiment(config, MakeContext("loops", *loops_options, args, DefaultOut(*loops_options, &config)));
+    }
+    if (loop_files.empty()) throw pneushield::InputError("loops: give measurement CSV files or --config FILE");
+    if (loops_options->out.empty()) throw pneushield::InputError("loops: --out DIR is required with CSV files");
+    nlohmann::json raw = {{"kind", "loops"}, {"data", {{"files", loop_files}}}};
+    for (const auto& assignment : loops_options->sets) pneushield::ApplyOverride(&raw, assignment);
+    const auto config = pneushield::ParseExperiment(raw);
+    return pneushield::RunExperiment(config, MakeContext("loops", *loops_options, args, loops_options->out));
+  }
+  if (run->parsed() || validate->parsed()) {
+    CommonOptions* o = run->parsed() ? run_options : validate_options;
+    const std::string& positional = run->parsed() ? run_file : validate_file;
+    if (!positional.empty() && !o->config.empty() && positional != o->config)
+      throw pneushield::InputError("give the experiment either as an argument or with --config, not both");
+    if (o->config.empty()) o->config = positional;
+    if (o->config.empty()) throw pneushield::InputError(std::string(run->parsed() ? "run" : "validate") + ": no experiment config given");
+    const auto config = Load(*o, "");
+    if (validate->parsed()) {
+      std::cout << o->config << ": valid " << config.kind << " experiment";
+      if (!config.name.empty()) std::cout << " '" << config.name << "'";
+      std::cout << " (" << pneushield::ToString(config.model) << " model";
+      if (!config.excitation.frequencies_Hz.empty())
+        std::cout << ", " << config.excitation.frequencies_Hz.size() << " frequencies x "
+                  << config.excitation.amplitudes.size() << " amplitudes";
+      std::cout << ")\n";
+      return 0;
+    }
+    return pneushield::RunExperiment(config, MakeContext("run", *o, args, DefaultOut(*o, &config)));
+  }
+  if (merge->parsed()) {
+    std::vector<std::filesystem::path> dirs(shard_dirs.begin(), shard_dirs.end());
+    return pneushield::RunMergeCommand(dirs, MakeContext("merge", *merge_options, args, merge_options->out));
+  }
+  if (reproduce->parsed()) {
+    std::filesystem::path out = reproduce_options->out.empty()
+                                    ? std::filesystem::path(reproduce_dir + ".reproduced")
+                                    : std::filesystem::path(reproduce_options->out);
+    return pneushield::RunReproduceCommand(reproduce_dir, MakeContext("reproduce", *reproduce_options, args, out));
+  }
+  return pneushield::kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const pneushield::InputError& error) {
+    std::cerr << "error: " << error.what() << "\n";
+    return pneushield::kExitBadInput;
+  } catch (const pneushield::NumericalError& error) {
+    std::cerr << "error: did not converge: " << error.what() << "\n";
+    return pneushield::kExitNotConverged;
+  } catch (const std::exception& error) {
+    std::cerr << "internal error: " << error.what() << "\n";
+    return pneushield::kExitInternal;
+  }
+}

@@ -174,4 +174,58 @@ bool MaxwellDamper::StateFromShooting(double, const double* z, double* state, do
   return true;
 }
 
+std::vector<std::string> MaxwellDamper::ParameterNames() const {
+  return {"series_stiffness_N_per_m", "damping_Ns_per_m", "blowoff_velocity_m_per_s", "post_blowoff_damping_Ns_per_m"};
+}
+
+bool MaxwellDamper::DerivativesParameterJacobian(double x, double, const double* state, double* jacobian) const {
+  // xd' = V(F), F = Ks*(x - xd), V the inverse damper law.
+  const double stretch = x - state[0];
+  const double force = params_.series_stiffness_N_per_m * stretch;
+  double dv_df;
+  DamperVelocity(force, &dv_df);
+  jacobian[0] = dv_df * stretch;
+  jacobian[1] = jacobian[2] = jacobian[3] = 0.0;
+  switch (params_.law) {
+    case DamperLaw::kLinear:
+      jacobian[1] = -force / (params_.damping_Ns_per_m * params_.damping_Ns_per_m);
+      break;
+    case DamperLaw::kBilinear: {
+      const double c1 = params_.damping_Ns_per_m;
+      const double c2 = params_.post_blowoff_damping_Ns_per_m;
+      const double v0 = params_.blowoff_velocity_m_per_s;
+      const double magnitude = std::abs(force);
+      if (magnitude <= c1 * v0) {
+        jacobian[1] = -force / (c1 * c1);
+      } else {
+        // |V| = v0 + (|F| - c1*v0)/c2
+        const double sign = force < 0.0 ? -1.0 : 1.0;
+        jacobian[1] = -sign * v0 / c2;
+        jacobian[2] = sign * (1.0 - c1 / c2);
+        jacobian[3] = -sign * (magnitude - c1 * v0) / (c2 * c2);
+      }
+      break;
+    }
+    case DamperLaw::kTable:
+      break;
+  }
+  return std::isfinite(jacobian[0]) && std::isfinite(jacobian[1]) && std::isfinite(jacobian[2]) &&
+         std::isfinite(jacobian[3]);
+}
+
+bool MaxwellDamper::ForceParameterGradient(double x, const double* state, double* gradient) const {
+  gradient[0] = x - state[0];
+  gradient[1] = gradient[2] = gradient[3] = 0.0;
+  return true;
+}
+
+bool MaxwellDamper::ShootingStateParameterJacobian(double, const double*, double* jacobian) const {
+  jacobian[0] = jacobian[1] = jacobian[2] = jacobian[3] = 0.0;
+  return true;
+}
+
+void MaxwellDamper::ForceStateGradient(double, const double*, double* gradient) const {
+  gradient[0] = -params_.series_stiffness_N_per_m;
+}
+
 }  // namespace pneushield

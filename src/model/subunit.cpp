@@ -1,5 +1,6 @@
 #include "pneushield/model/subunit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -230,6 +231,176 @@ double Subunit::ThrottlePressureRatio(const double* state) const {
 void Subunit::ChamberPressures(const double* state, double* pa, double* pb) const {
   *pa = p0_ + state[0];
   *pb = p0_ + state[1];
+}
+
+namespace {
+// Column order of the subunit's parameter derivatives (Subunit::ParameterNames()).
+enum SubunitParameterIndex {
+  kMainVolume,
+  kAuxVolume,
+  kEffectiveArea,
+  kEffectiveAreaSlope,
+  kOrificeDiameter,
+  kDischargeCoefficient,
+  kPolytropicExponent,
+  kChargePressure,
+  kRefillTimeConstant,
+  kSubunitParameterCount
+};
+
+// Derivatives of the intermediate quantities of the right-hand side with respect to one parameter.
+struct Partials {
+  double n = 0, va = 0, vb = 0, ae = 0, pa = 0, pb = 0, ta = 0, tb = 0, q = 0, q_supply = 0;
+};
+}  // namespace
+
+std::vector<std::string> Subunit::ParameterNames() const {
+  return {"main_volume_m3",       "aux_volume_m3",         "effective_area_m2",
+          "effective_area_slope_m", "orifice_diameter_m",  "discharge_coefficient",
+          "polytropic_exponent",  "charge_gauge_pressure_Pa", "refill_time_constant_s"};
+}
+
+bool Subunit::DerivativesParameterJacobian(double x, double x_dot, const double* state, double* jac) const {
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  const double va = MainVolume(x);
+  if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
+  const double ae = EffectiveArea(x);
+  const double ta = Temperature(pa);
+  const double tb = Temperature(pb);
+  const double q = OrificeMassFlow(pa, pb);
+  double dq_dpa, dq_dpb;
+  OrificeMassFlowDerivatives(pa, pb, &dq_dpa, &dq_dpb);
+  const double q_supply = refill_conductance_ * (p0_ - pa);
+  const double e = temperature_exponent_;
+  const double de_dn = 1.0 / (n_ * n_);
+  const double pu = std::max(pa, pb);
+  const double a0 = r_ * ta * (q_supply - q) + pa * ae * x_dot;  // state_dot[0] = n/va * a0
+  const double b1 = r_ * tb * q;                                   // state_dot[1] = n/vb * b1
+  for (int k = 0; k < kSubunitParameterCount; ++k) {
+    Partials d;
+    switch (k) {
+      case kMainVolume:
+        d.va = 1.0;
+        if (refill_conductance_ > 0.0) d.q_supply = q_supply / (va0_ + vb_);
+        break;
+      case kAuxVolume:
+        d.vb = 1.0;
+        if (refill_conductance_ > 0.0) d.q_supply = q_supply / (va0_ + vb_);
+        break;
+      case kEffectiveArea:
+        d.va = -x;
+        d.ae = 1.0;
+        break;
+      case kEffectiveAreaSlope:
+        d.va = -0.5 * x * x;
+        d.ae = x;
+        break;
+      case kOrificeDiameter:
+        d.q = 2.0 * q / params_.orifice_diameter_m;
+        break;
+      case kDischargeCoefficient:
+        d.q = q / params_.discharge_coefficient;
+        break;
+      case kPolytropicExponent:
+        // T = T0 (p/P0)^e, e = (n-1)/n; q ~ (pu/P0)^(-e/2) at fixed pressures; 1/Rs ~ 1/n.
+        d.n = 1.0;
+        d.ta = ta * std::log(pa / p0_) * de_dn;
+        d.tb = tb * std::log(pb / p0_) * de_dn;
+        d.q = -0.5 * q * std::log(pu / p0_) * de_dn;
+        d.q_supply = -q_supply / n_;
+        break;
+      case kChargePressure:
+        // P0, Pa and Pb move together (the state is P - P0); q carries P0^(e/2) explicitly.
+        d.pa = 1.0;
+        d.pb = 1.0;
+        d.ta = e * ta * (1.0 / pa - 1.0 / p0_);
+        d.tb = e * tb * (1.0 / pb - 1.0 / p0_);
+        d.q = dq_dpa + dq_dpb + 0.5 * e * q / p0_;
+        break;
+      case kRefillTimeConstant:
+        if (refill_conductance_ > 0.0) d.q_supply = -q_supply / params_.refill_time_constant_s;
+        break;
+    }
+    const double da0 = r_ * d.ta * (q_supply - q) + r_ * ta * (d.q_supply - d.q) + d.pa * ae * x_dot +
+                       pa * d.ae * x_dot;
+    const double db1 = r_ * (d.tb * q + tb * d.q);
+    jac[k] = d.n / va * a0 - n_ * d.va / (va * va) * a0 + n_ / va * da0;
+    jac[kSubunitParameterCount + k] = d.n / vb_ * b1 - n_ * d.vb / (vb_ * vb_) * b1 + n_ / vb_ * db1;
+  }
+  for (int i = 0; i < 2 * kSubunitParameterCount; ++i)
+    if (!std::isfinite(jac[i])) return false;
+  return true;
+}
+
+bool Subunit::ForceParameterGradient(double x, const double* state, double* gradient) const {
+  // F = (Pa - Patm)*Ae(x) - (P0 - Patm)*Ae0 with Pa = P0 + state[0].
+  const double pa = p0_ + state[0];
+  for (int k = 0; k < kSubunitParameterCount; ++k) gradient[k] = 0.0;
+  gradient[kEffectiveArea] = state[0];
+  gradient[kEffectiveAreaSlope] = (pa - ambient_.pressure_Pa) * x;
+  gradient[kChargePressure] = slope_ * x;
+  return true;
+}
+
+bool Subunit::ShootingStateParameterJacobian(double x0, const double* z, double* jac) const {
+  for (int i = 0; i < 2 * kSubunitParameterCount; ++i) jac[i] = 0.0;
+  if (!sealed()) return true;  // the state is z itself
+  // Pb - P0 from the charged mass: mass_b = M - mass_a, Pb = P0*u^n, u = mass_b*R*T0/(Vb*P0).
+  const double pa = p0_ + z[0];
+  const double va = MainVolume(x0);
+  if (!(pa > 0.0) || !(va > 0.0)) return false;
+  const double ta = Temperature(pa);
+  const double mass_a = pa * va / (r_ * ta);
+  const double mass_b = charged_mass_ - mass_a;
+  if (!(mass_b > 0.0)) return false;
+  const double u = mass_b * r_ * t0_ / (vb_ * p0_);
+  const double un = std::pow(u, n_);
+  const double e = temperature_exponent_;
+  for (int k = 0; k < kSubunitParameterCount; ++k) {
+    double d_p0 = 0, d_pa = 0, d_va = 0, d_va0 = 0, d_vb = 0, d_ta_rel = 0, d_n = 0;
+    switch (k) {
+      case kMainVolume: d_va0 = 1.0; d_va = 1.0; break;
+      case kAuxVolume: d_vb = 1.0; break;
+      case kEffectiveArea: d_va = -x0; break;
+      case kEffectiveAreaSlope: d_va = -0.5 * x0 * x0; break;
+      case kPolytropicExponent:
+        d_n = 1.0;
+        d_ta_rel = std::log(pa / p0_) / (n_ * n_);
+        break;
+      case kChargePressure:
+        d_p0 = 1.0;
+        d_pa = 1.0;
+        d_ta_rel = e * (1.0 / pa - 1.0 / p0_);
+        break;
+      default: break;
+    }
+    const double d_mass_total = charged_mass_ * (d_p0 / p0_ + (d_va0 + d_vb) / (va0_ + vb_));
+    const double d_mass_a = mass_a * (d_pa / pa + d_va / va - d_ta_rel);
+    const double d_mass_b = d_mass_total - d_mass_a;
+    const double d_u = u * (d_mass_b / mass_b - d_vb / vb_ - d_p0 / p0_);
+    jac[kSubunitParameterCount + k] = d_p0 * (un - 1.0) + p0_ * un * (d_n * std::log(u) + n_ * d_u / u);
+  }
+  return true;
+}
+
+void Subunit::ForceStateGradient(double x, const double*, double* gradient) const {
+  gradient[0] = EffectiveArea(x);
+  gradient[1] = 0.0;
+}
+
+void ForceElement::ForceStateGradient(double x, const double* state, double* gradient) const {
+  const int n = StateSize();
+  std::vector<double> probe(state, state + n);
+  for (int i = 0; i < n; ++i) {
+    const double h = 1e-6 * std::max(1.0, std::abs(state[i]));
+    probe[static_cast<std::size_t>(i)] = state[i] + h;
+    const double up = Force(x, probe.data());
+    probe[static_cast<std::size_t>(i)] = state[i] - h;
+    const double down = Force(x, probe.data());
+    probe[static_cast<std::size_t>(i)] = state[i];
+    gradient[i] = (up - down) / (2.0 * h);
+  }
 }
 
 void ForceElement::ChamberPressures(const double*, double* pa, double* pb) const {

@@ -4,9 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <functional>
-#include <cstdlib>
 #include <cstdio>
+#include <functional>
 #include <unsupported/Eigen/FFT>
 
 #include "pneushield/core/error.hpp"
@@ -23,6 +22,7 @@ constexpr int kSamplesPerForceHarmonic = 4;
 // A flat top shorter than this (samples, or fraction of a cycle) is quantisation, not clipping.
 constexpr int kMinClipRun = 4;
 constexpr double kMinClipRunCycleFraction = 0.02;
+constexpr double kSteadyScatterFactor = 2.0;
 
 std::string Percent(double fraction) {
   char buffer[32];
@@ -312,9 +312,9 @@ CycleDescriptor Describe(const double* bins, int count, double start_phase) {
 }
 
 double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
   const std::size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + static_cast<long>(mid), values.end());
-  return values[mid];
+  return values.size() % 2 == 1 ? values[mid] : 0.5 * (values[mid - 1] + values[mid]);
 }
 
 // Change between consecutive cycle descriptors, after removing the steady change a linear drift causes
@@ -340,6 +340,20 @@ std::vector<double> RelativeCycleChanges(const std::vector<CycleDescriptor>& cyc
   }
   return change;
 }
+
+// Consecutive-cycle changes of one signal and the level above which a cycle counts as unsettled: the
+// tolerance, or kSteadyScatterFactor times the median change over the second half of the record when
+// the signal's steady cycle-to-cycle scatter is larger (real rigs: 2-8 % in the force at 1 A), so that
+// scatter is not taken for a start-up transient.
+struct CycleChanges {
+  CycleChanges(std::vector<double> changes, double tolerance) : change(std::move(changes)) {
+    const std::vector<double> tail(change.begin() + static_cast<long>(change.size() / 2), change.end());
+    threshold = std::max(tolerance, kSteadyScatterFactor * Median(tail));
+  }
+  bool Unsettled(int k) const { return change[static_cast<std::size_t>(k)] > threshold; }
+  std::vector<double> change;
+  double threshold = 0.0;
+};
 
 std::vector<CycleDescriptor> DescribeCycles(const std::vector<double>& resampled, int cycles, int bins,
                                             double start_phase) {
@@ -453,27 +467,33 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
                                          record_cycles, bins, start);
     std::vector<double> force_scales;
     for (const CycleDescriptor& d : f_cycles) force_scales.push_back(std::hypot(d.b1, d.a1));
-    const std::vector<double> x_change = RelativeCycleChanges(x_cycles, record_fit.Amplitude());
-    const std::vector<double> f_change = RelativeCycleChanges(f_cycles, Median(force_scales));
-    const auto change = [&](int k) { return std::max(x_change[static_cast<std::size_t>(k)], f_change[static_cast<std::size_t>(k)]); };
-    if (std::getenv("PS_DEBUG")) { for (int k = 0; k + 1 < record_cycles; ++k) std::fprintf(stderr, " [%d x=%.4f f=%.4f]", k, x_change[k], f_change[k]); std::fprintf(stderr, "\n"); }
-    while (dropped < record_cycles - options.min_cycles && change(dropped) > options.transient_tolerance) ++dropped;
-    if (dropped > 0 && change(dropped) > options.transient_tolerance) {
+    const CycleChanges x_change(RelativeCycleChanges(x_cycles, record_fit.Amplitude()), options.transient_tolerance);
+    const CycleChanges f_change(RelativeCycleChanges(f_cycles, Median(force_scales)), options.transient_tolerance);
+    const auto unsettled = [&](int k) { return x_change.Unsettled(k) || f_change.Unsettled(k); };
+    while (dropped < record_cycles - options.min_cycles && unsettled(dropped)) ++dropped;
+    if (dropped > 0 && unsettled(dropped)) {
       out.warnings.push_back(file + ": the start-up transient did not settle: consecutive cycles still differ by " +
-                             Percent(change(dropped)) + " (transient_tolerance " + Percent(options.transient_tolerance) +
-                             "); kept the last " + std::to_string(record_cycles - dropped) + " cycles");
+                             Percent(std::max(x_change.change[static_cast<std::size_t>(dropped)],
+                                              f_change.change[static_cast<std::size_t>(dropped)])) +
+                             "; kept the last " + std::to_string(record_cycles - dropped) + " cycles");
+    }
+    if (f_change.threshold > options.transient_tolerance) {
+      out.warnings.push_back(file + ": the force scatters by " + Percent(f_change.threshold / kSteadyScatterFactor) +
+                             " from cycle to cycle (median, second half), more than transient_tolerance " +
+                             Percent(options.transient_tolerance) + "; start-up cycles were judged against " +
+                             Percent(f_change.threshold));
     }
   }
   out.cycles_dropped = dropped;
 
-  // 3. Whole cycles after the transient; refit the frequency on them when cycles were dropped.
+  // 3. Refit the frequency over the kept whole cycles: start-up and any stop at the end of the record
+  // (the partial cycle after the last whole one) stay out of it.
   const double t_begin = t[0] + dropped / record_f;
-  double f = record_f;
-  if (dropped > 0) {
-    const std::size_t kept_begin = LowerBound(t, t_begin);
-    f = FitStroke(t, m.displacement_m, kept_begin, n, record_f).omega / kTwoPi;
-  }
-  const int cycles = static_cast<int>(std::floor((t[n - 1] - t_begin) * f));
+  const int kept_cycles = record_cycles - dropped;
+  const double f = FitStroke(t, m.displacement_m, LowerBound(t, t_begin),
+                             LowerBound(t, t_begin + kept_cycles / record_f), record_f)
+                       .omega / kTwoPi;
+  const int cycles = std::min(kept_cycles, static_cast<int>(std::floor((t[n - 1] - t_begin) * f)));
   if (cycles < options.min_cycles) {
     throw InputError(file + ": " + std::to_string(cycles) + " whole cycle(s) of the stroke at " + Rounded(f) +
                      " Hz after dropping " + std::to_string(dropped) + " start-up cycle(s), need at least " +
@@ -554,7 +574,7 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
     out.reversed = true;
     out.warnings.push_back(file + ": the loop runs the wrong way round (energy per cycle " +
                            Rounded(out.metrics.energy_per_cycle) +
-                           " J < 0): the force looks like a reaction force; set data.force_sign = -1");
+                           " J < 0): the force looks like a reaction force; set data.force_sign = -1 (or back to +1 if it is -1)");
   }
   WarnIfClipped(file, "force", "N", m.force_N, 0, n, samples_per_cycle, &out.warnings);
   WarnIfClipped(file, "displacement", "m", m.displacement_m, 0, n, samples_per_cycle, &out.warnings);

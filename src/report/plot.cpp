@@ -77,81 +77,75 @@ struct ProcessResult {
 
 void SetNonBlocking(int fd) { ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK); }
 
-// Runs program with `input` on stdin and collects stderr. stdin is a socket so that writes can use
-// MSG_NOSIGNAL: a gnuplot that exits early must not kill us with SIGPIPE. Both ends are polled so a
-// chatty stderr cannot deadlock against a large script.
+// Runs program on a script file holding `input` and collects stderr. The script goes through a
+// temporary file rather than stdin: gnuplot reads a non-file stdin a byte at a time, which made a
+// plot with a few thousand points take seconds.
 ProcessResult RunWithInput(const std::string& program, const std::string& input) {
   ProcessResult result;
-  int in_fds[2], err_fds[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, in_fds) != 0) {
-    result.error = std::string("socketpair: ") + std::strerror(errno);
+  std::string script_path = (fs::temp_directory_path() / "pneushield-plot-XXXXXX").string();
+  const int script_fd = ::mkstemp(script_path.data());
+  if (script_fd < 0) {
+    result.error = std::string("cannot create a temporary gnuplot script: ") + std::strerror(errno);
     return result;
   }
+  std::size_t written = 0;
+  while (written < input.size()) {
+    const ssize_t n = ::write(script_fd, input.data() + written, input.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    written += static_cast<std::size_t>(n);
+  }
+  ::close(script_fd);
+  struct ScriptRemover {
+    std::string path;
+    ~ScriptRemover() { ::unlink(path.c_str()); }
+  } remover{script_path};
+  if (written != input.size()) {
+    result.error = "cannot write the temporary gnuplot script " + script_path;
+    return result;
+  }
+  int err_fds[2];
   if (::pipe2(err_fds, O_CLOEXEC) != 0) {
     result.error = std::string("pipe: ") + std::strerror(errno);
-    ::close(in_fds[0]);
-    ::close(in_fds[1]);
     return result;
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, in_fds[1], STDIN_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_adddup2(&actions, err_fds[1], STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   std::string argv0 = program;
-  char* argv[] = {argv0.data(), nullptr};
+  char* argv[] = {argv0.data(), script_path.data(), nullptr};
   pid_t pid = -1;
   const int spawn_rc = ::posix_spawn(&pid, program.c_str(), &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
-  ::close(in_fds[1]);
   ::close(err_fds[1]);
   if (spawn_rc != 0) {
-    ::close(in_fds[0]);
     ::close(err_fds[0]);
     result.error = "cannot start " + program + ": " + std::strerror(spawn_rc);
     return result;
   }
-
-  int in_fd = in_fds[0];
   const int err_fd = err_fds[0];
-  SetNonBlocking(in_fd);
   SetNonBlocking(err_fd);
-  std::size_t written = 0;
   std::string errors;
-  bool err_open = true, timed_out = false;
+  bool timed_out = false;
   const auto deadline = std::chrono::steady_clock::now() + kGnuplotTimeout;
-  while (err_open) {
-    if (in_fd >= 0 && written == input.size()) {
-      ::close(in_fd);  // EOF ends the script
-      in_fd = -1;
-    }
+  for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       timed_out = true;
       ::kill(pid, SIGKILL);
       break;
     }
-    pollfd fds[2] = {{err_fd, POLLIN, 0}, {in_fd, POLLOUT, 0}};
-    const int n = ::poll(fds, in_fd >= 0 ? 2 : 1, static_cast<int>(left.count()));
+    pollfd fds[1] = {{err_fd, POLLIN, 0}};
+    const int n = ::poll(fds, 1, static_cast<int>(left.count()));
     if (n < 0 && errno != EINTR) break;
     if (n <= 0) continue;
-    if (fds[0].revents) {
-      char buffer[4096];
-      const ssize_t got = ::read(err_fd, buffer, sizeof buffer);
-      if (got > 0 && errors.size() < kMaxStderr) errors.append(buffer, static_cast<std::size_t>(got));
-      if (got == 0 || (got < 0 && errno != EAGAIN && errno != EINTR)) err_open = false;
-    }
-    if (in_fd >= 0 && fds[1].revents) {
-      const ssize_t sent = ::send(in_fd, input.data() + written, input.size() - written, MSG_NOSIGNAL);
-      if (sent > 0) {
-        written += static_cast<std::size_t>(sent);
-      } else if (sent < 0 && errno != EAGAIN && errno != EINTR) {
-        ::close(in_fd);  // gnuplot stopped reading (it exited on an error); its stderr says why
-        in_fd = -1;
-      }
-    }
+    char buffer[4096];
+    const ssize_t got = ::read(err_fd, buffer, sizeof buffer);
+    if (got > 0 && errors.size() < kMaxStderr) errors.append(buffer, static_cast<std::size_t>(got));
+    if (got == 0 || (got < 0 && errno != EAGAIN && errno != EINTR)) break;
   }
-  if (in_fd >= 0) ::close(in_fd);
   ::close(err_fd);
 
   int status = 0;

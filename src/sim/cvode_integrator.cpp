@@ -100,11 +100,43 @@ int CvodeIntegrator::SensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector,
         sdot[i] = sum;
       }
     }
+    if (!data->parameter_indices.empty()) {
+      // Parameter sensitivities add the source scale * df/dp.
+      if (!data->element->DerivativesParameterJacobian(x, x_dot, N_VGetArrayPointer(y),
+                                                       data->parameter_jacobian.data()))
+        return 1;
+      const int count = static_cast<int>(data->parameter_indices.size());
+      const int columns = data->parameter_count;
+      for (int k = 0; k < count && data->first_parameter_column + k < ns; ++k) {
+        double* sdot = N_VGetArrayPointer(ysdot[data->first_parameter_column + k]);
+        const int p = data->parameter_indices[static_cast<std::size_t>(k)];
+        const double scale = data->parameter_scales[static_cast<std::size_t>(k)];
+        for (int i = 0; i < n; ++i)
+          sdot[i] += scale * data->parameter_jacobian[static_cast<std::size_t>(i * columns + p)];
+      }
+    }
     return 0;
   } catch (...) {
     data->error = std::current_exception();
     return -1;
   }
+}
+
+void CvodeIntegrator::SetParameterSources(int first_column, std::vector<int> parameter_indices,
+                                          std::vector<double> scales) {
+  PNEUSHIELD_CHECK(!initialised_) << "SetParameterSources after the first Integrate";
+  PNEUSHIELD_CHECK(scales.size() == parameter_indices.size()) << "one scale per parameter";
+  PNEUSHIELD_CHECK(first_column >= 0 &&
+                   first_column + static_cast<int>(parameter_indices.size()) <= sensitivity_count_)
+      << "parameter columns " << first_column << " + " << parameter_indices.size() << " exceed "
+      << sensitivity_count_ << " sensitivities";
+  const int columns = static_cast<int>(element_.ParameterNames().size());
+  for (int p : parameter_indices) PNEUSHIELD_CHECK(p >= 0 && p < columns) << "parameter index " << p;
+  data_.first_parameter_column = first_column;
+  data_.parameter_count = columns;
+  data_.parameter_indices = std::move(parameter_indices);
+  data_.parameter_scales = std::move(scales);
+  data_.parameter_jacobian.assign(static_cast<std::size_t>(n_ * columns), 0.0);
 }
 
 IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, double t1, const double* state0,
@@ -130,7 +162,8 @@ IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, do
       Check(CVodeSensInit(cvode_, sensitivity_count_, CV_STAGGERED, SensitivityRhs, sens_), "CVodeSensInit");
       Check(CVodeSensEEtolerances(cvode_), "CVodeSensEEtolerances");
       // Sensitivities feed Newton and a first-order correction only; the state's error control suffices.
-      Check(CVodeSetSensErrCon(cvode_, SUNFALSE), "CVodeSetSensErrCon");
+      Check(CVodeSetSensErrCon(cvode_, settings_.sensitivity_error_control ? SUNTRUE : SUNFALSE),
+            "CVodeSetSensErrCon");
     }
     initialised_ = true;
   } else {

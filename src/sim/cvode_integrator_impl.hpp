@@ -23,6 +23,8 @@ struct IntegratorSettings {
   double rtol = 1e-9;
   double atol_Pa = 1e-6;
   long max_steps = 200000;
+  // Include the sensitivities in the local error test (CVodeSetSensErrCon); off by default.
+  bool sensitivity_error_control = false;
 };
 
 struct IntegrationResult {
@@ -50,12 +52,24 @@ class CvodeIntegrator {
 
   int sensitivity_count() const { return sensitivity_count_; }
 
+  // Parameter sensitivities: sensitivity column first_column + k obeys s' = J s + scales[k] * df/dp_i,
+  // i = parameter_indices[k] (a column of element.DerivativesParameterJacobian), i.e. it is the
+  // sensitivity with respect to p_i/scales[k]. Columns before first_column stay initial-state
+  // directions (s' = J s). Call before the first Integrate; an empty list switches the sources off.
+  void SetParameterSources(int first_column, std::vector<int> parameter_indices, std::vector<double> scales);
+
  private:
   struct CallbackData {
     const ForceElement* element = nullptr;
     const Stroke* stroke = nullptr;
     std::vector<double> jacobian;
     std::exception_ptr error;
+    // Parameter sources (SetParameterSources); empty: none.
+    int first_parameter_column = 0;
+    int parameter_count = 0;  // columns of DerivativesParameterJacobian
+    std::vector<int> parameter_indices;
+    std::vector<double> parameter_scales;
+    std::vector<double> parameter_jacobian;
   };
   static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
   static int Jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* user_data, N_Vector,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cvode_integrator_impl.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
@@ -20,7 +21,56 @@ ExcitationMode Device::mode() const {
 
 std::string Device::Description() const {
   if (damper_) return "Maxwell damper (" + ToString(damper_->params().law) + ")";
-  return std::to_string(windshield_->params().subunit_count) + " subunit(s), " + ToString(windshield_->mode());
+  const int n = windshield_->params().subunit_count;
+  return std::to_string(n) + (n == 1 ? " subunit, " : " subunits, ") + ToString(windshield_->mode());
+}
+
+namespace {
+
+// One element from its equilibrium at times[0], force at every time (weighted into `force`).
+bool AccumulateTransient(const ForceElement& element, const Stroke& stroke, const std::vector<double>& times,
+                         const SolverOptions& options, double weight, std::vector<double>* force, std::string* message) {
+  sim_internal::CvodeIntegrator integrator(element, {options.rtol, options.atol_Pa, 5000000}, 0);
+  std::vector<double> state0(static_cast<std::size_t>(element.StateSize()));
+  std::vector<double> state1(state0.size());
+  element.EquilibriumState(stroke.Position(times.front()), state0.data());
+  auto observer = [&](std::size_t j, double t, const double* y, const double*) {
+    (*force)[j] += weight * element.Force(stroke.Position(t), y);
+  };
+  const auto result = integrator.Integrate(stroke, times.front(), times.back(), state0.data(), nullptr, times,
+                                           observer, state1.data(), nullptr);
+  if (!result.ok) *message = result.message;
+  return result.ok;
+}
+
+}  // namespace
+
+TimeResponse Device::Simulate(const Stroke& stroke, const std::vector<double>& times,
+                              const SolverOptions& options) const {
+  TimeResponse out;
+  if (times.size() < 2) throw InputError("simulate: need at least 2 output times");
+  for (std::size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] > times[i - 1])) throw InputError("simulate: output times must increase strictly");
+  out.time_s = times;
+  out.force.assign(times.size(), 0.0);
+  out.displacement.resize(times.size());
+  for (std::size_t j = 0; j < times.size(); ++j) out.displacement[j] = stroke.Position(times[j]);
+  bool ok = true;
+  if (damper_) {
+    ok = AccumulateTransient(*damper_, stroke, times, options, 1.0, &out.force, &out.message);
+  } else {
+    for (const SubunitGroup& group : windshield_->groups()) {
+      for (int side = 0; side < 2 && ok; ++side) {
+        const bool positive = side == 0;
+        const double weight = windshield_->OutputWeight(group, positive);
+        if (weight == 0.0) continue;
+        const auto sub_stroke = stroke.Scaled((positive ? 1.0 : -1.0) * group.lever_arm_m);
+        ok = AccumulateTransient(windshield_->subunit(), *sub_stroke, times, options, weight, &out.force, &out.message);
+      }
+    }
+  }
+  out.status = ok ? SolveStatus::kConverged : SolveStatus::kIntegrationFailed;
+  return out;
 }
 
 LoopResponse Device::RespondSinusoid(double frequency_Hz, double amplitude, const SolverOptions& options,

@@ -37,6 +37,29 @@ class ForceElement {
   virtual double ThrottlePressureRatio(const double* state) const { (void)state; return 1.0; }
   // Absolute chamber pressures for loop output; NaN when the element has none.
   virtual void ChamberPressures(const double* state, double* pressure_a_Pa, double* pressure_b_Pa) const;
+
+  // Parameter derivatives, for sensitivities of loops with respect to model parameters (a fit's
+  // Jacobian). Parameters are named by their config keys; an element lists only the parameters it
+  // differentiates analytically (P = ParameterNames().size()); the defaults list none. All derivatives
+  // are taken at fixed state (and fixed shooting coordinates z), stroke and velocity.
+  virtual std::vector<std::string> ParameterNames() const { return {}; }
+  // d(state_dot)/dp, row-major StateSize() x P. False outside the model's domain.
+  virtual bool DerivativesParameterJacobian(double x, double x_dot, const double* state, double* jacobian) const {
+    (void)x, (void)x_dot, (void)state, (void)jacobian;
+    return false;
+  }
+  // dForce/dp (P values).
+  virtual bool ForceParameterGradient(double x, const double* state, double* gradient) const {
+    (void)x, (void)state, (void)gradient;
+    return false;
+  }
+  // d(state)/dp of StateFromShooting(x0, z), row-major StateSize() x P.
+  virtual bool ShootingStateParameterJacobian(double x0, const double* z, double* jacobian) const {
+    (void)x0, (void)z, (void)jacobian;
+    return false;
+  }
+  // dForce/d(state) (StateSize() values). The default differences Force() centrally.
+  virtual void ForceStateGradient(double x, const double* state, double* gradient) const;
 };
 
 }  // namespace pneushield

@@ -47,6 +47,15 @@ class MaxwellDamper final : public ForceElement {
   bool StateFromShooting(double x0, const double* z, double* state, double* dstate_dz) const override;
   void ShootingFromState(const double* state, double* z) const override { z[0] = state[0]; }
 
+  // Analytic parameter derivatives: series_stiffness_N_per_m, damping_Ns_per_m, blowoff_velocity_m_per_s,
+  // post_blowoff_damping_Ns_per_m (derivatives are 0 for parameters the law does not use; the bilinear
+  // law is differentiated branch-wise, its kink at the blow-off velocity is not smoothed).
+  std::vector<std::string> ParameterNames() const override;
+  bool DerivativesParameterJacobian(double x, double x_dot, const double* state, double* jacobian) const override;
+  bool ForceParameterGradient(double x, const double* state, double* gradient) const override;
+  bool ShootingStateParameterJacobian(double x0, const double* z, double* jacobian) const override;
+  void ForceStateGradient(double x, const double* state, double* gradient) const override;
+
  private:
   MaxwellDamperParams params_;
   std::vector<double> table_velocity_, table_force_;  // odd-extended, increasing

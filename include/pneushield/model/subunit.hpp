@@ -71,6 +71,17 @@ class Subunit final : public ForceElement {
   double ThrottlePressureRatio(const double* state) const override;
   void ChamberPressures(const double* state, double* pressure_a_Pa, double* pressure_b_Pa) const override;
 
+  // Analytic parameter derivatives for every numeric subunit key except laminar_pressure_ratio:
+  // main_volume_m3, aux_volume_m3, effective_area_m2, effective_area_slope_m, orifice_diameter_m,
+  // discharge_coefficient, polytropic_exponent, charge_gauge_pressure_Pa, refill_time_constant_s
+  // (the last is 0 for a sealed subunit: sealing is a switch, not a limit of the refill law). The
+  // charge pressure moves P0 with the state (P - P0) held fixed.
+  std::vector<std::string> ParameterNames() const override;
+  bool DerivativesParameterJacobian(double x, double x_dot, const double* state, double* jacobian) const override;
+  bool ForceParameterGradient(double x, const double* state, double* gradient) const override;
+  bool ShootingStateParameterJacobian(double x0, const double* z, double* jacobian) const override;
+  void ForceStateGradient(double x, const double* state, double* gradient) const override;
+
  private:
   // Mass flow from the upstream (higher) to the downstream side and its partial derivatives.
   void UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup, double* dq_ddown) const;

@@ -31,6 +31,15 @@ struct LoopResponse {
   bool ok() const { return status == SolveStatus::kConverged; }
 };
 
+// Response over a time span from the static (charged) state at the first time: start-up transient
+// included. Used for measured excitation and for synthetic test-rig records.
+struct TimeResponse {
+  SolveStatus status = SolveStatus::kNotConverged;
+  std::string message;
+  std::vector<double> time_s, displacement, force;
+  bool ok() const { return status == SolveStatus::kConverged; }
+};
+
 class Device {
  public:
   explicit Device(const Windshield& windshield);
@@ -49,6 +58,8 @@ class Device {
   LoopResponse Respond(const Stroke& stroke, const SolverOptions& options, const WarmStart* warm = nullptr) const;
   LoopResponse RespondSinusoid(double frequency_Hz, double amplitude, const SolverOptions& options,
                                const WarmStart* warm = nullptr) const;
+  // Times must increase strictly. Numerical failure is reported in the status.
+  TimeResponse Simulate(const Stroke& stroke, const std::vector<double>& times, const SolverOptions& options) const;
 
  private:
   std::shared_ptr<const Windshield> windshield_;
