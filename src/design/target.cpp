@@ -153,11 +153,13 @@ DesignTarget ParseDesignTarget(const nlohmann::json& section, const std::string&
   ObjectReader r(section, path);
   DesignTarget t;
   t.path = path;
-  int given = 0;
-  for (const auto& key : kSourceKeys) given += r.Has(key) ? 1 : 0;
-  if (given != 1)
-    throw InputError(path + " = " + DescribeJson(section) +
-                     ": must give exactly one of files, maxwell, table");
+  std::string given;
+  int count = 0;
+  for (const auto& key : kSourceKeys)
+    if (r.Has(key)) given += (count++ ? ", " : "") + key;
+  if (count != 1)
+    throw InputError(path + ": must give exactly one of files, maxwell, table (got " +
+                     (count ? given : std::string("none")) + ")");
   if (r.Has("files")) {
     t.source = TargetSource::kFiles;
     const std::vector<std::string> patterns = r.StringArray("files", {});

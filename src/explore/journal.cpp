@@ -140,9 +140,11 @@ void WriteAll(int fd, const std::string& data, const fs::path& path) {
 std::string FormatJournalLine(const std::vector<TableCell>& row) {
   Table table;
   table.columns.assign(row.size(), "x");
-  for (const auto& cell : row)
-    if (const auto* s = std::get_if<std::string>(&cell))
+  for (const auto& cell : row) {
+    if (const auto* s = std::get_if<std::string>(&cell)) {
       PNEUSHIELD_CHECK(s->find_first_of("\r\n") == std::string::npos) << "line break in journal cell '" << *s << "'";
+    }
+  }
   const std::size_t header_size = FormatCsv(table).size();
   table.rows.push_back(row);
   std::string payload = FormatCsv(table).substr(header_size);

@@ -77,7 +77,11 @@ Columns FindColumns(const ExploreSpec& spec, const Table& results) {
 
 nlohmann::json PointEntry(const ExploreSpec& spec, const Columns& c, const std::vector<TableCell>& row) {
   nlohmann::json variables = nlohmann::json::object();
-  for (std::size_t d = 0; d < spec.variables.size(); ++d) variables[spec.variables[d].name] = Number(row, c.variables[d]);
+  for (std::size_t d = 0; d < spec.variables.size(); ++d) {
+    const double value = Number(row, c.variables[d]);
+    if (spec.variables[d].integer) variables[spec.variables[d].name] = static_cast<long>(value);
+    else variables[spec.variables[d].name] = value;
+  }
   const bool yaw = spec.mode == ExcitationMode::kYaw;
   nlohmann::json entry = {{"index", static_cast<long>(Number(row, c.index))},
                           {"variables", variables},
@@ -224,7 +228,7 @@ std::vector<std::pair<std::string, HeatmapSpec>> ExploreHeatmaps(const ExploreSp
   };
   std::vector<Metric> metrics;
   if (c.has_objective)
-    metrics.push_back({"objective", "Design objective (" + ToString(spec.objective) + ")", "objective", c.objective, true});
+    metrics.push_back({"objective", "Design objective (" + Literal(ToString(spec.objective)) + ") against the target", "objective", c.objective, true});
   metrics.push_back({"c_eq_" + FormatNumber(spec.reference_frequency_Hz) + "Hz",
                      "C_{eq} at " + ReferenceText(spec), "C_{eq} [" + CUnit(spec.mode) + "]", c.c_ref, false});
 
@@ -269,7 +273,7 @@ std::vector<std::pair<std::string, HeatmapSpec>> ExploreHeatmaps(const ExploreSp
 PlotSpec ParetoPlot(const ExploreSpec& spec, const Table& results, const Table& pareto) {
   const Columns c = FindColumns(spec, results);
   PlotSpec plot;
-  plot.title = "K' - C_{eq} trade-off at " + ReferenceText(spec) + ": Pareto front per subunit count";
+  plot.title = "Trade-off of K' and C_{eq} at " + ReferenceText(spec) + ", Pareto front per subunit count";
   plot.x_label = "K' [" + KUnit(spec.mode) + "]";
   plot.y_label = "C_{eq} [" + CUnit(spec.mode) + "]";
   PlotSeries all;

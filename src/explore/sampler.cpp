@@ -59,7 +59,10 @@ std::vector<std::vector<double>> Sobol(int dimension, int count, std::uint64_t s
   std::vector<std::vector<double>> points(static_cast<std::size_t>(count), std::vector<double>(dimension));
   std::vector<double> x(static_cast<std::size_t>(dimension));
   for (int i = 0; i < count; ++i) {
-    PNEUSHIELD_CHECK(gsl_qrng_get(qrng.get(), x.data()) == 0) << "gsl_qrng_get at point " << i;
+    // GSL starts after the sequence's first point, the origin; put it back so that the first 2^m
+    // points form a (t, m, s)-net (balanced: one point per 2^-m interval of every coordinate).
+    if (i == 0) std::fill(x.begin(), x.end(), 0.0);
+    else PNEUSHIELD_CHECK(gsl_qrng_get(qrng.get(), x.data()) == 0) << "gsl_qrng_get at point " << i;
     for (int d = 0; d < dimension; ++d) {
       const auto bits = static_cast<std::uint32_t>(x[d] * kSobolScale);
       PNEUSHIELD_CHECK(static_cast<double>(bits) == x[d] * kSobolScale) << "Sobol point not on the 2^-30 grid";

@@ -182,7 +182,7 @@ bool MaxwellDamper::DerivativesParameterJacobian(double x, double, const double*
   // xd' = V(F), F = Ks*(x - xd), V the inverse damper law.
   const double stretch = x - state[0];
   const double force = params_.series_stiffness_N_per_m * stretch;
-  double dv_df;
+  double dv_df = 0.0;
   DamperVelocity(force, &dv_df);
   jacobian[0] = dv_df * stretch;
   jacobian[1] = jacobian[2] = jacobian[3] = 0.0;

@@ -14,6 +14,17 @@ bool Fail(std::string* why, const std::string& key, double value, const std::str
   return false;
 }
 
+// A bellow squeezed below this fraction of its volume is outside the model (and would make the
+// integrator crawl towards a singularity): the state is reported as out of domain.
+constexpr double kMinimumVolumeFraction = 0.01;
+
+// Validates before any member is built from the parameters.
+const SubunitParams& Validated(const SubunitParams& params, const Ambient& ambient) {
+  std::string why;
+  if (!ambient.IsValid(&why) || !params.IsValid(&why)) throw InputError(why);
+  return params;
+}
+
 }  // namespace
 
 bool Ambient::IsValid(std::string* why) const {
@@ -46,22 +57,17 @@ bool SubunitParams::IsValid(std::string* why) const {
   const double r_c = CriticalPressureRatio(GasProperties{}.heat_capacity_ratio);
   if (!(laminar_pressure_ratio > r_c && laminar_pressure_ratio < 1.0))
     return Fail(why, p + "laminar_pressure_ratio", laminar_pressure_ratio,
-                "must lie in (r_c, 1) = (" + FormatNumber(r_c) + ", 1)");
+                "must lie in (r_c, 1) = (" + FormatNumber(std::round(r_c * 1e5) / 1e5) + ", 1)");
   if (!(refill_time_constant_s >= 0.0) || !std::isfinite(refill_time_constant_s))
     return Fail(why, p + "refill_time_constant_s", refill_time_constant_s, "must be >= 0 (0 = sealed)");
   return true;
 }
 
 Subunit::Subunit(const SubunitParams& params, const Ambient& ambient, const GasProperties& gas)
-    : params_(params),
+    : params_(Validated(params, ambient)),
       ambient_(ambient),
       gas_(gas),
-      flow_function_(gas.heat_capacity_ratio,
-                     params.laminar_pressure_ratio > 0.0 && params.laminar_pressure_ratio < 1.0
-                         ? params.laminar_pressure_ratio
-                         : 0.999) {
-  std::string why;
-  if (!ambient.IsValid(&why) || !params.IsValid(&why)) throw InputError(why);
+      flow_function_(gas.heat_capacity_ratio, params.laminar_pressure_ratio) {
   if (!(ambient.pressure_Pa + params.charge_gauge_pressure_Pa > 0.0))
     throw InputError("windshield.subunit.charge_gauge_pressure_Pa = " +
                      FormatNumber(params.charge_gauge_pressure_Pa) +
@@ -147,7 +153,7 @@ bool Subunit::Derivatives(double x, double x_dot, const double* state, double* s
   const double pa = p0_ + state[0];
   const double pb = p0_ + state[1];
   const double va = MainVolume(x);
-  if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
+  if (!(pa > 0.0) || !(pb > 0.0) || !(va > kMinimumVolumeFraction * va0_)) return false;
   const double ta = Temperature(pa);
   const double tb = Temperature(pb);
   const double q = OrificeMassFlow(pa, pb);

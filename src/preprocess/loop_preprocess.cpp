@@ -15,14 +15,15 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
-// Periodic content at or beyond these many samples per cycle is not fitted: the harmonics of the force
-// in the drift fit stay well below the Nyquist limit.
+// The force drift fit carries min(kMaxForceHarmonics, samples per cycle / kSamplesPerForceHarmonic)
+// harmonics: enough to keep a non-sinusoidal loop out of the slope, and well below the Nyquist limit.
 constexpr int kMaxForceHarmonics = 12;
 constexpr int kSamplesPerForceHarmonic = 4;
 // A flat top shorter than this (samples, or fraction of a cycle) is quantisation, not clipping.
 constexpr int kMinClipRun = 4;
 constexpr double kMinClipRunCycleFraction = 0.02;
-constexpr double kSteadyScatterFactor = 2.0;
+// Start-up cycles are judged against max(tolerance, this x the steady cycle-to-cycle scatter).
+constexpr double kSteadyScatterFactor = 3.0;
 
 std::string Percent(double fraction) {
   char buffer[32];
@@ -42,10 +43,7 @@ double WrapToTwoPi(double angle) {
   return wrapped;
 }
 
-double WrapToPi(double angle) {
-  const double wrapped = WrapToTwoPi(angle + M_PI) - M_PI;
-  return wrapped;
-}
+double WrapToPi(double angle) { return WrapToTwoPi(angle + M_PI) - M_PI; }
 
 // ---- Least squares: y = c0 + c1*tau + sum_h (s_h sin(h w (t - t_mid)) + c_h cos(h w (t - t_mid))) -------
 
@@ -70,9 +68,10 @@ HarmonicFit FitHarmonicsWithDrift(const std::vector<double>& t, const std::vecto
   if (half_span == 0.0) half_span = 1.0;
 
   // Normal equations; the basis is near-orthogonal over many cycles, so they are well conditioned.
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
+  // Plain loops over the upper triangle: this runs once per sample and per frequency trial.
+  std::vector<double> normal_upper(static_cast<std::size_t>(p * p), 0.0);
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p);
-  Eigen::VectorXd row(p);
+  std::vector<double> row(static_cast<std::size_t>(p));
   double yy = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     const double dt = t[i] - t_mid;
@@ -90,11 +89,18 @@ HarmonicFit FitHarmonicsWithDrift(const std::vector<double>& t, const std::vecto
       sh = next_s;
     }
     const double yc = y[i] - y_mean;
-    normal.selfadjointView<Eigen::Upper>().rankUpdate(row);
-    rhs += yc * row;
+    for (int a = 0; a < p; ++a) {
+      const double ra = row[static_cast<std::size_t>(a)];
+      double* normal_row = &normal_upper[static_cast<std::size_t>(a * p)];
+      for (int b = a; b < p; ++b) normal_row[b] += ra * row[static_cast<std::size_t>(b)];
+      rhs[a] += yc * ra;
+    }
     yy += yc * yc;
   }
-  const Eigen::MatrixXd full = normal.selfadjointView<Eigen::Upper>();
+  Eigen::MatrixXd full(p, p);
+  for (int a = 0; a < p; ++a) {
+    for (int b = a; b < p; ++b) full(a, b) = full(b, a) = normal_upper[static_cast<std::size_t>(a * p + b)];
+  }
   const Eigen::VectorXd coefficients = full.ldlt().solve(rhs);
   const Eigen::Vector2d line = full.topLeftCorner<2, 2>().ldlt().solve(rhs.head<2>());
 
@@ -166,8 +172,8 @@ double PeriodogramPeak(const std::vector<double>& t, const std::vector<double>& 
   const std::size_t n = end - begin;
   const double duration = t[end - 1] - t[begin];
   const double dt = duration / static_cast<double>(n - 1);
-  std::size_t padded = 1;
-  while (padded < 2 * n) padded *= 2;
+  std::size_t padded = 1;  // >= n: bins <= 1/duration apart, refined by the parabola and then by Brent
+  while (padded < n) padded *= 2;
   std::vector<double> uniform(padded, 0.0);
   std::size_t source = begin;
   for (std::size_t k = 0; k < n; ++k) {
@@ -191,6 +197,7 @@ double PeriodogramPeak(const std::vector<double>& t, const std::vector<double>& 
     uniform[k] = (uniform[k] - intercept - slope * static_cast<double>(k)) * hann;
   }
   Eigen::FFT<double> fft;
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
   std::vector<std::complex<double>> spectrum;
   fft.fwd(spectrum, uniform);
   const double bin_Hz = 1.0 / (static_cast<double>(padded) * dt);
@@ -317,42 +324,42 @@ double Median(std::vector<double> values) {
   return values.size() % 2 == 1 ? values[mid] : 0.5 * (values[mid - 1] + values[mid]);
 }
 
-// Change between consecutive cycle descriptors, after removing the steady change a linear drift causes
-// (the median change over the second half of the record), relative to `scale`.
+// Change between consecutive cycle descriptors relative to `scale`. A linear drift moves the cycle mean
+// by the same step every cycle (the first harmonic not at all); that step, the least-squares slope of the
+// cycle means over the second half of the record, is taken out so a drift is not taken for a start-up.
 std::vector<double> RelativeCycleChanges(const std::vector<CycleDescriptor>& cycles, double scale) {
   const std::size_t count = cycles.size() - 1;
-  std::vector<CycleDescriptor> delta(count);
-  for (std::size_t k = 0; k < count; ++k) {
-    delta[k] = {cycles[k + 1].mean - cycles[k].mean, cycles[k + 1].b1 - cycles[k].b1,
-                cycles[k + 1].a1 - cycles[k].a1};
-  }
-  std::vector<double> tail_mean, tail_b1, tail_a1;
-  for (std::size_t k = count / 2; k < count; ++k) {
-    tail_mean.push_back(delta[k].mean), tail_b1.push_back(delta[k].b1), tail_a1.push_back(delta[k].a1);
-  }
-  const CycleDescriptor steady{Median(tail_mean), Median(tail_b1), Median(tail_a1)};
   std::vector<double> change(count, 0.0);
   if (!(scale > 0.0)) return change;
+  double steady_step = 0.0;
+  const std::size_t tail_begin = cycles.size() / 2;
+  if (cycles.size() - tail_begin >= 2) {
+    double sk = 0.0, sm = 0.0, skk = 0.0, skm = 0.0;
+    const double nt = static_cast<double>(cycles.size() - tail_begin);
+    for (std::size_t k = tail_begin; k < cycles.size(); ++k) {
+      const double kk = static_cast<double>(k);
+      sk += kk, sm += cycles[k].mean, skk += kk * kk, skm += kk * cycles[k].mean;
+    }
+    steady_step = (nt * skm - sk * sm) / (nt * skk - sk * sk);
+  }
   for (std::size_t k = 0; k < count; ++k) {
-    change[k] = std::sqrt(std::pow(delta[k].mean - steady.mean, 2) + std::pow(delta[k].b1 - steady.b1, 2) +
-                          std::pow(delta[k].a1 - steady.a1, 2)) /
+    change[k] = std::sqrt(std::pow(cycles[k + 1].mean - cycles[k].mean - steady_step, 2) +
+                          std::pow(cycles[k + 1].b1 - cycles[k].b1, 2) + std::pow(cycles[k + 1].a1 - cycles[k].a1, 2)) /
                 scale;
   }
   return change;
 }
 
 // Consecutive-cycle changes of one signal and the level above which a cycle counts as unsettled: the
-// tolerance, or kSteadyScatterFactor times the median change over the second half of the record when
-// the signal's steady cycle-to-cycle scatter is larger (real rigs: 2-8 % in the force at 1 A), so that
-// scatter is not taken for a start-up transient.
+// tolerance, or kSteadyScatterFactor times the median change over the record when the signal's steady
+// cycle-to-cycle scatter is larger (real rigs: 2-8 % in the force at 1 A), so that scatter is not taken
+// for a start-up transient. The median ignores a start-up shorter than half the record.
 struct CycleChanges {
-  CycleChanges(std::vector<double> changes, double tolerance) : change(std::move(changes)) {
-    const std::vector<double> tail(change.begin() + static_cast<long>(change.size() / 2), change.end());
-    threshold = std::max(tolerance, kSteadyScatterFactor * Median(tail));
-  }
+  CycleChanges(std::vector<double> changes, double tolerance)
+      : change(std::move(changes)), threshold(std::max(tolerance, kSteadyScatterFactor * Median(change))) {}
   bool Unsettled(int k) const { return change[static_cast<std::size_t>(k)] > threshold; }
   std::vector<double> change;
-  double threshold = 0.0;
+  double threshold;
 };
 
 std::vector<CycleDescriptor> DescribeCycles(const std::vector<double>& resampled, int cycles, int bins,
@@ -477,9 +484,10 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
                                               f_change.change[static_cast<std::size_t>(dropped)])) +
                              "; kept the last " + std::to_string(record_cycles - dropped) + " cycles");
     }
-    if (f_change.threshold > options.transient_tolerance) {
-      out.warnings.push_back(file + ": the force scatters by " + Percent(f_change.threshold / kSteadyScatterFactor) +
-                             " from cycle to cycle (median, second half), more than transient_tolerance " +
+    const double force_scatter = f_change.threshold / kSteadyScatterFactor;
+    if (force_scatter > options.transient_tolerance) {
+      out.warnings.push_back(file + ": the force scatters by " + Percent(force_scatter) +
+                             " from cycle to cycle (median), more than transient_tolerance " +
                              Percent(options.transient_tolerance) + "; start-up cycles were judged against " +
                              Percent(f_change.threshold));
     }
@@ -533,21 +541,15 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   loop.displacement.assign(static_cast<std::size_t>(bins), 0.0);
   loop.force.assign(static_cast<std::size_t>(bins), 0.0);
   out.force_noise_per_bin_N.assign(static_cast<std::size_t>(bins), 0.0);
-  for (int j = 0; j < bins; ++j) {
-    double sx = 0.0, sf = 0.0, sff = 0.0;
-    for (int k = 0; k < cycles; ++k) {
-      const std::size_t idx = static_cast<std::size_t>(k) * static_cast<std::size_t>(bins) + static_cast<std::size_t>(j);
-      sx += x_bins[idx];
-      sf += f_bins[idx];
-    }
-    const double mean_f = sf / cycles;
-    for (int k = 0; k < cycles; ++k) {
-      const double d = f_bins[static_cast<std::size_t>(k) * static_cast<std::size_t>(bins) + static_cast<std::size_t>(j)] - mean_f;
-      sff += d * d;
-    }
-    loop.displacement[static_cast<std::size_t>(j)] = sx / cycles;
-    loop.force[static_cast<std::size_t>(j)] = mean_f;
-    out.force_noise_per_bin_N[static_cast<std::size_t>(j)] = std::sqrt(sff / (cycles - 1) / cycles);
+  const auto cell = [&](int cycle, std::size_t bin) { return static_cast<std::size_t>(cycle) * loop.force.size() + bin; };
+  for (std::size_t j = 0; j < loop.force.size(); ++j) {
+    double sum_x = 0.0, sum_f = 0.0;
+    for (int k = 0; k < cycles; ++k) sum_x += x_bins[cell(k, j)], sum_f += f_bins[cell(k, j)];
+    loop.displacement[j] = sum_x / cycles;
+    loop.force[j] = sum_f / cycles;
+    double scatter = 0.0;
+    for (int k = 0; k < cycles; ++k) scatter += std::pow(f_bins[cell(k, j)] - loop.force[j], 2);
+    out.force_noise_per_bin_N[j] = std::sqrt(scatter / (cycles - 1) / cycles);
   }
 
   // 6. Per-sample noise: residual of the samples about the averaged loop; the loop holds 1/cycles of each

@@ -189,7 +189,15 @@ IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, do
     ++next;
   }
   double t = t0;
+  long local_steps = 0;  // CV_ONE_STEP ignores CVodeSetMaxNumSteps, so the budget is kept here
   while (t < t1) {
+    if (++local_steps > settings_.max_steps) {
+      result.ok = false;
+      result.message = "more than " + std::to_string(settings_.max_steps) + " integrator steps before t = " +
+                       FormatNumber(t1) + " s (stopped at t = " + FormatNumber(t) +
+                       " s): the response is leaving the model's domain";
+      break;
+    }
     const int flag = CVode(cvode_, t1, y_, &t, CV_ONE_STEP);
     if (data_.error) {
       N_VDestroy(dky);

@@ -18,6 +18,10 @@ struct MethodName {
 };
 constexpr MethodName kMethodNames[] = {{PssMethod::kShooting, "shooting"}, {PssMethod::kCycling, "cycling"}};
 
+// A period normally takes a few hundred BDF steps; far more means the orbit is leaving the model's
+// domain, and the work is stopped rather than left to crawl.
+constexpr long kMaxStepsPerPeriod = 50000;
+
 // One integrated period: samples of state (and of d state / d z for shooting) plus the end state.
 struct PeriodRun {
   std::vector<double> states;       // M x n row-major
@@ -37,7 +41,7 @@ class PeriodIntegrator {
         n_(element.StateSize()),
         ns_(sensitivity_count),
         period_(stroke.Period()),
-        integrator_(element, sim_internal::IntegratorSettings{options.rtol, options.atol_Pa, 500000},
+        integrator_(element, sim_internal::IntegratorSettings{options.rtol, options.atol_Pa, kMaxStepsPerPeriod},
                     sensitivity_count) {
     const int m = options.samples_per_period;
     sample_times_.resize(static_cast<std::size_t>(m));
@@ -283,9 +287,12 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
     const Eigen::Map<const Eigen::VectorXd> z_vec(z.data(), m);
     const Eigen::VectorXd residual = selection * end_state - z_vec;
     const Eigen::MatrixXd jacobian = selection * end_sens - Eigen::MatrixXd::Identity(m, m);
-    const Eigen::VectorXd step = jacobian.fullPivLu().solve(-residual);
     if (sample) last_swing = run.swing;
     const double scale = Scale(last_swing > 0.0 ? last_swing : 0.0, element, options);
+    // Minimum-norm Newton step: a family of periodic orbits (e.g. a closed orifice, where every
+    // charge split is periodic) makes the Jacobian singular with a zero residual.
+    Eigen::VectorXd step = jacobian.completeOrthogonalDecomposition().solve(-residual);
+    if (sample && residual.lpNorm<Eigen::Infinity>() <= options.pss_tolerance * scale) step.setZero();
     const double relative_step = step.lpNorm<Eigen::Infinity>() / scale;
     if (std::isfinite(relative_step) && relative_step <= accept_step && !sample) {
       // Accepted without samples: integrate the corrected orbit once more for its loop.

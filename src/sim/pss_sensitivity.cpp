@@ -27,6 +27,16 @@ MatrixXd Selection(const ForceElement& element) {
   return selection;
 }
 
+sim_internal::IntegratorSettings Settings(const SolverOptions& options, int parameter_count) {
+  sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, 500000};
+  // The sensitivities ride on the state's steps (no error control of their own): they are checked
+  // against differences of whole solves in the tests, and the Newton/Gauss-Newton steps they feed
+  // tolerate errors far larger than what this leaves.
+  (void)parameter_count;
+  settings.sensitivity_error_control = false;
+  return settings;
+}
+
 class SensitivityShooter {
  public:
   SensitivityShooter(const ForceElement& element, const Stroke& stroke, const SolverOptions& options,
@@ -43,7 +53,7 @@ class SensitivityShooter {
         period_(stroke.Period()),
         x0_(stroke.Position(0.0)),
         selection_(Selection(element)),
-        integrator_(element, sim_internal::IntegratorSettings{options.rtol, options.atol_Pa, 500000}, ns_) {
+        integrator_(element, Settings(options, np_), ns_) {
     if (np_ > 0) integrator_.SetParameterSources(m_, parameters_, scales_);
     const int samples = options.samples_per_period;
     times_.resize(static_cast<std::size_t>(samples));

@@ -254,6 +254,44 @@ TEST(Preprocess, StrokeRampUpIsDropped) {
   // The force follows the commanded stroke here, not the measured one, so only the stroke is checked.
 }
 
+TEST(Preprocess, SteadyCycleToCycleScatterIsNotTakenForAStartUp) {
+  // Force gain varying +-5 % from cycle to cycle, as in the rig's 1 A records: consecutive cycles differ by
+  // more than the 2 % tolerance all along, which is scatter, not a start-up.
+  SyntheticRecord r;
+  r.duration_s = 11.0;
+  std::vector<double> gain;
+  std::mt19937_64 rng(r.seed);
+  std::uniform_real_distribution<double> uniform(-0.05, 0.05);
+  for (int k = 0; k < 20; ++k) gain.push_back(1.0 + uniform(rng));
+  const double force_amplitude = r.ForceAmplitude();
+  r.extra_force = [&](double t) {
+    const auto cycle = static_cast<std::size_t>((t - r.start_time_s) * r.frequency_Hz);
+    return (gain[cycle] - 1.0) * force_amplitude * std::sin(r.Omega() * t + r.phase_rad);
+  };
+  const PreprocessedLoop p = PreprocessMeasurement(r.Make(), PreprocessOptions{});
+  EXPECT_LE(p.cycles_dropped, 1);
+  EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the force scatters by "),
+                                         HasSubstr("more than transient_tolerance 2.0%"))));
+}
+
+TEST(Preprocess, TransientThatDoesNotSettleIsWarnedAbout) {
+  // Force offset 3x the amplitude decaying with 0.7 periods: consecutive changes shrink by e^(-1/0.7) = 0.24
+  // per cycle, so the third still exceeds 3x their median (the 4th of 7), and min_cycles = 6 of 8 allows
+  // dropping only 2.
+  SyntheticRecord r;
+  r.duration_s = 6.0;
+  const double tau = 0.7 / r.frequency_Hz;
+  r.extra_force = [&](double t) { return 3.0 * r.ForceAmplitude() * std::exp(-(t - r.start_time_s) / tau); };
+  PreprocessOptions options;
+  options.min_cycles = 6;
+  const PreprocessedLoop p = PreprocessMeasurement(r.Make(), options);
+  EXPECT_EQ(p.cycles_total, 8);
+  EXPECT_EQ(p.cycles_dropped, 2);
+  EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the start-up transient did not settle: consecutive cycles "
+                                                    "still differ by "),
+                                         HasSubstr("; kept the last 6 cycles"))));
+}
+
 TEST(Preprocess, LinearDriftIsRemovedAndWarnedAbout) {
   SyntheticRecord r;
   const double force_drift_rate = 0.20 * r.ForceAmplitude() / r.duration_s;  // 20 % over the record
@@ -460,7 +498,7 @@ TEST(MrDamperData, StrokeIsMeasuredNotTakenFromTheFileName) {
     // The brief: the real stroke reaches 78-98 % of the nominal one.
     EXPECT_GE(p.amplitude_m, 0.78 * nominal.amplitude_m);
     EXPECT_LE(p.amplitude_m, 0.98 * nominal.amplitude_m);
-    // The measured frequencies sit 1.6-1.9 % above the nominal ones in every file.
+    // The measured frequencies sit 1.6-2.0 % above the nominal ones in every file.
     EXPECT_GT(p.frequency_Hz, nominal.frequency_Hz);
     EXPECT_LT(p.frequency_Hz, 1.025 * nominal.frequency_Hz);
     if (nominal.amplitude_m == 25e-3) {  // README: the 25 mm files reach 19-24.5 mm

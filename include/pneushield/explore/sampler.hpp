@@ -33,7 +33,8 @@ struct SamplerOptions {
   int points_per_variable = 5;
   // Latin hypercube and Sobol: number of points.
   int count = 256;
-  // Latin hypercube: seeds the permutations and the jitter inside each stratum. Sobol: seeds a random
+  // Latin hypercube: seeds the permutations and the jitter inside each stratum. Sobol (the sequence
+  // from its first point, the origin, so that 2^m points are balanced: use powers of 2): seeds a random
   // digital shift (XOR of each coordinate's 30 fraction bits), which keeps the net property of the
   // sequence; the same seed always gives the same shift.
   std::uint64_t seed = 0;

@@ -4,10 +4,11 @@
 // Steps: fit the stroke x = offset + slope*(t - t_mid) + X*sin(2*pi*f*t + phase) by least squares
 // (frequency from the periodogram peak, refined by Brent's method on the residual); cut the record into
 // whole cycles starting at its first sample; drop start-up cycles while consecutive cycles differ by more
-// than transient_tolerance; remove the linear drift of stroke and force (offset + slope fitted together
-// with the harmonics); interpolate every cycle to phase_bins uniform phases (cubic, so the phase
-// resolution does not depend on the sample rate) and average; estimate the noise from the cycle-to-cycle
-// scatter. Errors are InputError "<file>: <problem>".
+// than transient_tolerance (or twice the record's own steady cycle-to-cycle scatter, if larger); refit
+// the frequency over the kept whole cycles; remove the linear drift of stroke and force (offset + slope
+// fitted together with the harmonics); interpolate every cycle to phase_bins uniform phases (4-point
+// cubic, so the phase resolution does not depend on the sample rate) and average; estimate the noise from
+// the cycle-to-cycle scatter. Errors are InputError "<file>: <problem>".
 #include <string>
 #include <vector>
 

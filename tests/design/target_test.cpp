@@ -1,0 +1,191 @@
+#include "pneushield/design/target.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "pneushield/core/error.hpp"
+
+namespace pneushield {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// Interpolation and table lookups are exact arithmetic on given numbers.
+constexpr double kExact = 1e-12;
+// Maxwell loops are ellipses (linear law): the PSS is converged to 1e-9 and the only bias is the
+// closed trapezoid's (2 pi/M)^2/6 = 1.6e-6 on the energy (C_eq) at M = 2048 samples.
+constexpr double kMaxwellRelTolerance = 1e-5;
+// Measured loops: 256 phase bins bias the energy by (2 pi/256)^2/6 = 1.0e-4; cubic resampling < 1e-5.
+constexpr double kMeasuredRelTolerance = 1e-3;
+
+nlohmann::json Row(double f, double k, double c) {
+  return {{"frequency_Hz", f}, {"k_storage_N_per_m", k}, {"c_eq_Ns_per_m", c}};
+}
+
+std::string Message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "(no InputError)";
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    path_ = fs::temp_directory_path() / ("pneushield_target_test_" + std::to_string(::getpid()) + "_" +
+                                         std::to_string(counter++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+TEST(LogSpacedFrequencies, EndpointsExactAndGeometric) {
+  const auto f = LogSpacedFrequencies(0.5, 3.0, 4);
+  ASSERT_EQ(f.size(), 4u);
+  EXPECT_EQ(f.front(), 0.5);
+  EXPECT_EQ(f.back(), 3.0);
+  EXPECT_NEAR(f[1] / f[0], f[2] / f[1], kExact);
+  EXPECT_NEAR(LogSpacedFrequencies(1.0, 4.0, 1)[0], 2.0, kExact);
+}
+
+TEST(DesignTarget, TableInterpolatesLinearlyInLogFrequency) {
+  const nlohmann::json section = {{"table", {Row(1.0, 1e6, 1e5), Row(4.0, 3e6, 5e4)}}};
+  const DesignTarget t = ParseDesignTarget(section, "design.target");
+  EXPECT_EQ(t.source, TargetSource::kTable);
+  // Band [1, 4] with 3 points: 1, 2, 4 Hz; 2 Hz is halfway in log f.
+  const DesignTargetValues v = EvaluateTarget(t, {0.001}, LogSpacedFrequencies(1.0, 4.0, 3), {});
+  ASSERT_EQ(v.frequencies_Hz.size(), 3u);
+  EXPECT_NEAR(v.k_storage_N_per_m[1], 2e6, 2e6 * kExact);
+  EXPECT_NEAR(v.c_eq_Ns_per_m[1], 7.5e4, 7.5e4 * kExact);
+  EXPECT_EQ(v.k_storage_N_per_m[2], 3e6);
+  EXPECT_TRUE(v.dropped_frequencies_Hz.empty());
+  // Round trip of the resolved section.
+  const DesignTarget again = ParseDesignTarget(t.ToJson(), "design.target");
+  EXPECT_EQ(again.points.size(), 2u);
+}
+
+TEST(DesignTarget, BandPointsOutsideTheTableAreDroppedNotExtrapolated) {
+  const nlohmann::json section = {{"table", {Row(1.0, 1e6, 1e5), Row(2.0, 2e6, 1e5)}}};
+  const DesignTarget t = ParseDesignTarget(section, "design.target");
+  const DesignTargetValues v = EvaluateTarget(t, {0.001}, LogSpacedFrequencies(0.5, 4.0, 4), {});
+  // Grid 0.5, 1, 2, 4 Hz: 0.5 and 4 lie outside [1, 2].
+  ASSERT_EQ(v.frequencies_Hz.size(), 2u);
+  EXPECT_NEAR(v.frequencies_Hz[0], 1.0, kExact);
+  EXPECT_EQ(v.dropped_frequencies_Hz.size(), 2u);
+}
+
+TEST(DesignTarget, TableWithNoPointsInTheBandIsAnInputError) {
+  const nlohmann::json section = {{"table", {Row(5.0, 1e6, 1e5), Row(10.0, 2e6, 1e5)}}};
+  const DesignTarget t = ParseDesignTarget(section, "design.target");
+  EXPECT_EQ(Message([&] { EvaluateTarget(t, {0.001}, LogSpacedFrequencies(0.5, 3.0, 4), {}); }),
+            "design.target.table: no target points in the band design.band_Hz = [0.5, 3] Hz (the target covers 5 "
+            "to 10 Hz)");
+}
+
+TEST(DesignTarget, SinglePointInTheBandIsUsedAsIs) {
+  const nlohmann::json section = {{"table", {Row(1.3, 1e6, 1e5)}}};
+  const DesignTargetValues v =
+      EvaluateTarget(ParseDesignTarget(section, "design.target"), {0.001}, LogSpacedFrequencies(0.5, 3.0, 4), {});
+  ASSERT_EQ(v.frequencies_Hz.size(), 1u);
+  EXPECT_EQ(v.frequencies_Hz[0], 1.3);
+}
+
+TEST(DesignTarget, TableAmplitudesSelectRowsWithinTolerance) {
+  nlohmann::json rows = {Row(1.0, 1e6, 1e5), Row(2.0, 1e6, 1e5), Row(1.0, 3e6, 2e5), Row(2.0, 3e6, 2e5)};
+  rows[0]["amplitude_m"] = rows[1]["amplitude_m"] = 0.00095;  // a rig that undershoots 1 mm by 5 %
+  rows[2]["amplitude_m"] = rows[3]["amplitude_m"] = 0.003;
+  const DesignTarget t = ParseDesignTarget({{"table", rows}}, "design.target");
+  const DesignTargetValues v = EvaluateTarget(t, {0.001, 0.003}, {1.0, 2.0}, {});
+  ASSERT_EQ(v.k_storage_N_per_m.size(), 4u);
+  EXPECT_EQ(v.k_storage_N_per_m[v.index(0, 1)], 1e6);
+  EXPECT_EQ(v.k_storage_N_per_m[v.index(1, 0)], 3e6);
+  EXPECT_EQ(Message([&] { EvaluateTarget(t, {0.002}, {1.0, 2.0}, {}); }),
+            "design.target.table: no target point within 15 % of design.amplitudes_m[0] = 0.002 m (target "
+            "amplitudes: 0.00095, 0.003 m)");
+}
+
+TEST(DesignTarget, ParseErrorsNameTheKeyAndRule) {
+  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"maxwell", nlohmann::json::object()}},
+                                           "design.target"); }),
+            "design.target: must give exactly one of files, maxwell, table (got maxwell, table)");
+  EXPECT_EQ(Message([] { ParseDesignTarget(nlohmann::json::object(), "design.target"); }),
+            "design.target: must give exactly one of files, maxwell, table (got none)");
+  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {Row(1, -1, 1)}}}, "design.target"); }),
+            "design.target.table[0].k_storage_N_per_m = -1: must be > 0");
+  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {{{"frequency_Hz", 1}, {"c_eq_Ns_per_m", 1}}}}}, "design.target"); }),
+            "design.target.table[0].k_storage_N_per_m: required key is missing");
+  EXPECT_THAT(Message([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"colour", 1}}, "design.target"); }),
+              HasSubstr("design.target.colour: unknown key"));
+  nlohmann::json mixed = {Row(1, 1, 1), Row(2, 1, 1)};
+  mixed[0]["amplitude_m"] = 0.001;
+  EXPECT_EQ(Message([&] { ParseDesignTarget({{"table", mixed}}, "design.target"); }),
+            "design.target.table: give amplitude_m in every row or in none");
+  EXPECT_EQ(Message([] { ParseDesignTarget({{"maxwell", {{"series_stiffness_N_per_m", -1}}}}, "design.target"); }),
+            "design.target.maxwell.series_stiffness_N_per_m = -1: must be > 0");
+}
+
+// Linear Maxwell element: K' = Ks w^2 t^2/(1 + w^2 t^2), C_eq = c/(1 + w^2 t^2), t = c/Ks (DESIGN.md 1.2).
+TEST(DesignTarget, LinearMaxwellMatchesTheClosedForm) {
+  const double ks = 8.82e6, c = 2452.5e3;
+  const DesignTarget t = ParseDesignTarget(
+      {{"maxwell", {{"law", "linear"}, {"series_stiffness_N_per_m", ks}, {"damping_Ns_per_m", c}}}}, "design.target");
+  const auto band = LogSpacedFrequencies(0.5, 3.0, 3);
+  const DesignTargetValues v = EvaluateTarget(t, {0.001}, band, {});
+  ASSERT_TRUE(v.ok) << v.message;
+  for (std::size_t i = 0; i < band.size(); ++i) {
+    const double wt = 2.0 * M_PI * band[i] * c / ks;
+    EXPECT_NEAR(v.k_storage_N_per_m[i], ks * wt * wt / (1 + wt * wt), kMaxwellRelTolerance * ks);
+    const double c_eq = c / (1 + wt * wt);
+    EXPECT_NEAR(v.c_eq_Ns_per_m[i], c_eq, kMaxwellRelTolerance * c_eq);
+  }
+}
+
+// Lab-style CSVs of an elliptic loop F = K' x + C_eq xdot; the rig undershoots 1 mm by 3 %.
+void WriteLoopCsv(const fs::path& file, double f, double amplitude_m, double k, double c) {
+  std::ofstream out(file);
+  out << "time [s],displacement [mm],force [kN]\n";
+  const double rate = 200.0 * f, w = 2.0 * M_PI * f;
+  const int n = static_cast<int>(6.0 * rate);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / rate;
+    const double x = amplitude_m * std::sin(w * t), v = amplitude_m * w * std::cos(w * t);
+    char line[128];
+    std::snprintf(line, sizeof line, "%.9g,%.12g,%.12g\n", t, x * 1e3, (k * x + c * v) * 1e-3);
+    out << line;
+  }
+}
+
+TEST(DesignTarget, MeasuredFilesGoThroughTheLoopPipelineAndMatchByAmplitude) {
+  TempDir dir;
+  WriteLoopCsv(dir.path() / "a_1Hz_1mm.csv", 1.0, 0.97e-3, 2e6, 1e5);
+  WriteLoopCsv(dir.path() / "b_2Hz_1mm.csv", 2.0, 0.97e-3, 4e6, 5e4);
+  WriteLoopCsv(dir.path() / "c_1Hz_3mm.csv", 1.0, 3e-3, 9e6, 9e4);  // another amplitude: not selected
+  const DesignTarget t = ParseDesignTarget({{"files", {"*.csv"}}}, "design.target", dir.path());
+  ASSERT_EQ(t.files.size(), 3u);
+  ASSERT_EQ(t.points.size(), 3u);
+  const DesignTargetValues v = EvaluateTarget(t, {0.001}, {1.0, std::sqrt(2.0), 2.0}, {});
+  ASSERT_EQ(v.frequencies_Hz.size(), 3u);
+  EXPECT_NEAR(v.k_storage_N_per_m[0], 2e6, 2e6 * kMeasuredRelTolerance);
+  EXPECT_NEAR(v.k_storage_N_per_m[1], 3e6, 3e6 * kMeasuredRelTolerance);  // halfway in log f
+  EXPECT_NEAR(v.c_eq_Ns_per_m[2], 5e4, 5e4 * kMeasuredRelTolerance);
+  EXPECT_THAT(Message([&] { ParseDesignTarget({{"files", {"none*.csv"}}}, "design.target", dir.path()); }),
+              HasSubstr("none*.csv"));
+}
+
+}  // namespace
+}  // namespace pneushield

@@ -1,0 +1,96 @@
+// Every shipped experiment (experiments/*.json) runs through `pneushield run`, at reduced size where
+// it is large, writes its run records, and `pneushield reproduce` (with another thread count) finds
+// the same outputs. Nothing is skipped: an experiment of an unknown kind, one that fails to run or one
+// that does not reproduce is a test failure. Runs start in the source tree, since experiments name
+// their data by paths relative to the repository.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <map>
+
+#include "explore/cli_runner.hpp"
+#include "pneushield/config/experiment.hpp"
+
+namespace pneushield {
+namespace {
+
+using testing::CliResult;
+using testing::RunCli;
+using testing::ScratchDir;
+namespace fs = std::filesystem;
+
+const fs::path kSourceDir = PNEUSHIELD_SOURCE_DIR;
+
+std::vector<std::string> ExperimentFiles() {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(kSourceDir / "experiments", ec))
+    if (entry.path().extension() == ".json") files.push_back(entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// --set overrides that shrink an experiment of each kind to test size (same code paths, fewer
+// points). Kinds without an entry run as shipped.
+using Reducer = std::function<std::vector<std::string>(const nlohmann::json&)>;
+const std::map<std::string, Reducer>& Reducers() {
+  static const std::map<std::string, Reducer> reducers = {
+      {"explore",
+       [](const nlohmann::json& j) -> std::vector<std::string> {
+         const auto& sampler = j.at("explore").at("sampler");
+         if (sampler.value("type", "") == "grid") return {"explore.sampler.points_per_variable=2"};
+         return {"explore.sampler.count=8"};
+       }},
+      {"characterize", [](const nlohmann::json&) -> std::vector<std::string> { return {"solver.samples_per_period=256"}; }},
+      {"simulate", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
+      {"loops", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
+      {"fit", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
+      {"design", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
+  };
+  return reducers;
+}
+
+class ShippedExperiment : public ::testing::TestWithParam<std::string> {};
+
+TEST(ShippedExperiments, ThereAreSome) { EXPECT_FALSE(ExperimentFiles().empty()) << kSourceDir / "experiments"; }
+
+TEST_P(ShippedExperiment, RunsAndReproduces) {
+  ScratchDir dir;
+  const fs::path file = kSourceDir / "experiments" / GetParam();
+  const nlohmann::json raw = ReadJsonFile(file);
+  ASSERT_TRUE(raw.is_object() && raw.contains("kind") && raw["kind"].is_string()) << file << ": no kind";
+  const std::string kind = raw["kind"].get<std::string>();
+  const auto reducer = Reducers().find(kind);
+  ASSERT_NE(reducer, Reducers().end()) << file << ": kind \"" << kind << "\" has no test recipe; add one here";
+
+  std::vector<std::string> args = {"run", file.string(), "--out", (dir / "run").string(), "--threads", "2",
+                                   "--progress", "quiet"};
+  for (const auto& assignment : reducer->second(raw)) {
+    args.push_back("--set");
+    args.push_back(assignment);
+  }
+  const CliResult run = RunCli(args, kSourceDir, dir / "run");
+  ASSERT_EQ(run.exit_code, 0) << file << "\n" << run.Describe();
+  EXPECT_TRUE(fs::exists(dir / "run" / "config.resolved.json"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "provenance.json"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "summary.json"));
+
+  // One thread this time: the outputs must not depend on the thread count either.
+  const CliResult again = RunCli({"reproduce", (dir / "run").string(), "--out", (dir / "again").string(), "--threads", "1"},
+                                 kSourceDir, dir / "again");
+  EXPECT_EQ(again.exit_code, 0) << file << "\n" << again.Describe();
+}
+
+std::string TestName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string name = fs::path(info.param).stem().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Experiments, ShippedExperiment, ::testing::ValuesIn(ExperimentFiles()), TestName);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(ShippedExperiment);
+
+}  // namespace
+}  // namespace pneushield

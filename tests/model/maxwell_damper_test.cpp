@@ -1,0 +1,77 @@
+// Inter-car hydraulic damper (Maxwell element) against its closed forms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pneushield/sim/characterize.hpp"
+
+namespace pneushield {
+namespace {
+
+TEST(MaxwellDamper, LinearDamperMatchesClosedForm) {
+  // K' = Ks w^2 t^2/(1 + w^2 t^2), C_eq = c/(1 + w^2 t^2), t = c/Ks.
+  MaxwellDamperParams p;
+  p.law = DamperLaw::kLinear;
+  const Device device(p);
+  constexpr double kTolerance = 1e-5;
+  const double t = p.damping_Ns_per_m / p.series_stiffness_N_per_m;
+  for (double f : {0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 10.0}) {
+    for (double x : {0.5e-3, 3e-3}) {
+      const LoopResponse r = device.RespondSinusoid(f, x, SolverOptions{});
+      ASSERT_TRUE(r.ok()) << r.message;
+      const double wt2 = std::pow(2 * M_PI * f * t, 2);
+      EXPECT_NEAR(r.metrics.k_storage, p.series_stiffness_N_per_m * wt2 / (1 + wt2),
+                  kTolerance * p.series_stiffness_N_per_m * wt2 / (1 + wt2)) << f;
+      EXPECT_NEAR(r.metrics.c_eq, p.damping_Ns_per_m / (1 + wt2), kTolerance * p.damping_Ns_per_m / (1 + wt2)) << f;
+    }
+  }
+}
+
+TEST(MaxwellDamper, BlowoffSoftensAtLargeStrokeAsPublished) {
+  // Design notes, section 6: K' ~ 1.35, 2.6, 3.3, 4.5 MN/m at 0.25, 1, 4, 10 Hz for 3 mm, against
+  // 1.41, 6.64, 8.64, 8.79 MN/m for the linear damper. The published figures have 2-3 digits: 4 %.
+  const Device blowoff(MaxwellDamperParams{});
+  MaxwellDamperParams linear_params;
+  linear_params.law = DamperLaw::kLinear;
+  const Device linear(linear_params);
+  const double f[] = {0.25, 1.0, 4.0, 10.0};
+  const double k_blowoff[] = {1.35e6, 2.6e6, 3.3e6, 4.5e6};
+  const double k_linear[] = {1.41e6, 6.64e6, 8.64e6, 8.79e6};
+  for (int i = 0; i < 4; ++i) {
+    const auto b = blowoff.RespondSinusoid(f[i], 3e-3, SolverOptions{});
+    const auto l = linear.RespondSinusoid(f[i], 3e-3, SolverOptions{});
+    ASSERT_TRUE(b.ok() && l.ok());
+    EXPECT_NEAR(b.metrics.k_storage, k_blowoff[i], 0.04 * k_blowoff[i]) << f[i];
+    EXPECT_NEAR(l.metrics.k_storage, k_linear[i], 0.005 * k_linear[i]) << f[i];
+  }
+}
+
+TEST(MaxwellDamper, BelowBlowoffForceTheBilinearDamperIsLinear) {
+  // At 0.5 and 1 mm, Ks*X stays below the 9.81 kN blow-off force: identical to the linear damper.
+  MaxwellDamperParams linear_params;
+  linear_params.law = DamperLaw::kLinear;
+  const Device blowoff(MaxwellDamperParams{}), linear(linear_params);
+  for (double f : {0.5, 2.0, 8.0}) {
+    const auto b = blowoff.RespondSinusoid(f, 1e-3, SolverOptions{});
+    const auto l = linear.RespondSinusoid(f, 1e-3, SolverOptions{});
+    EXPECT_NEAR(b.metrics.k_storage, l.metrics.k_storage, 1e-7 * l.metrics.k_storage) << f;
+    EXPECT_NEAR(b.metrics.c_eq, l.metrics.c_eq, 1e-7 * l.metrics.c_eq) << f;
+  }
+}
+
+TEST(MaxwellDamper, TableLawReproducesTheBilinearLaw) {
+  MaxwellDamperParams table;
+  table.law = DamperLaw::kTable;
+  table.force_velocity_table = {{0.0, 0.0}, {0.004, 9810.0}, {0.1, 9810.0 + 49.95e3 * 0.096}};
+  const Device from_table(table), bilinear(MaxwellDamperParams{});
+  for (double f : {0.5, 4.0}) {
+    const auto a = from_table.RespondSinusoid(f, 3e-3, SolverOptions{});
+    const auto b = bilinear.RespondSinusoid(f, 3e-3, SolverOptions{});
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_NEAR(a.metrics.k_storage, b.metrics.k_storage, 1e-6 * b.metrics.k_storage) << f;
+    EXPECT_NEAR(a.metrics.c_eq, b.metrics.c_eq, 1e-6 * b.metrics.c_eq) << f;
+  }
+}
+
+}  // namespace
+}  // namespace pneushield
