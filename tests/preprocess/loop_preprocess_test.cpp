@@ -255,13 +255,13 @@ TEST(Preprocess, StrokeRampUpIsDropped) {
 }
 
 TEST(Preprocess, SteadyCycleToCycleScatterIsNotTakenForAStartUp) {
-  // Force gain varying +-5 % from cycle to cycle, as in the rig's 1 A records: consecutive cycles differ by
+  // Force gain varying +-8 % from cycle to cycle, like the rig's 1 A records: consecutive cycles differ by
   // more than the 2 % tolerance all along, which is scatter, not a start-up.
   SyntheticRecord r;
   r.duration_s = 11.0;
   std::vector<double> gain;
   std::mt19937_64 rng(r.seed);
-  std::uniform_real_distribution<double> uniform(-0.05, 0.05);
+  std::uniform_real_distribution<double> uniform(-0.08, 0.08);
   for (int k = 0; k < 20; ++k) gain.push_back(1.0 + uniform(rng));
   const double force_amplitude = r.ForceAmplitude();
   r.extra_force = [&](double t) {
