@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(PNEUSHIELD_BUILD_TESTS "Build the test suite" ON)
-option(PNEUSHIELD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(PNEUSHIELD_BUILD_BENCHMARKS "Build the Google Benchmark programs (benchmarks/)" OFF)
 
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(SUNDIALS 6.4 CONFIG REQUIRED)
