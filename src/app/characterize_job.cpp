@@ -208,6 +208,15 @@ int RunCharacterizeJob(const ExperimentConfig& config, const RunContext& context
   staged.Commit();
 
   for (const auto& w : plots.warnings()) std::cerr << "warning: " << w << "\n";
+  auto report_failures = [](const nlohmann::json& list) {
+    for (const auto& f : list)
+      std::cerr << "not converged: " << FormatNumber(f["frequency_Hz"].get<double>()) << " Hz, amplitude "
+                << FormatNumber(f["amplitude"].get<double>()) << ": " << f["status"].get<std::string>() << ": "
+                << f["message"].get<std::string>() << "\n";
+  };
+  if (summary.contains("failures")) report_failures(summary["failures"]);
+  if (summary.contains("variants"))
+    for (const auto& v : summary["variants"]) report_failures(v["failures"]);
   log << "characterize: " << total << " loops";
   if (summary.contains("periods_integrated")) log << ", " << summary["periods_integrated"]["mean_per_loop"].get<double>() << " periods per loop";
   log << ", " << failures << " not converged\n";

@@ -1,6 +1,7 @@
 // pneushield command line: parses arguments and dispatches; no logic of its own.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -56,6 +57,10 @@ pneushield::ExperimentConfig Load(const CommonOptions& o, const std::string& for
   std::vector<std::string> sets = o.sets;
   if (!forced_kind.empty()) {
     const auto raw = pneushield::ReadJsonFile(o.config);
+    const auto& kinds = pneushield::ExperimentKinds();
+    if (raw.is_object() && raw.contains("kind") &&
+        (!raw["kind"].is_string() || std::find(kinds.begin(), kinds.end(), raw["kind"].get<std::string>()) == kinds.end()))
+      return pneushield::LoadExperiment(o.config, sets);  // reports the invalid kind
     if (raw.is_object() && raw.contains("kind") && raw["kind"] != forced_kind)
       std::cerr << "note: " << o.config << " has kind " << raw["kind"].dump() << "; running it as \"" << forced_kind
                 << "\"\n";

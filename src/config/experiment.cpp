@@ -29,6 +29,8 @@ void CheckPositiveList(const std::string& path, const std::vector<double>& value
 
 }  // namespace
 
+const std::vector<std::string>& ExperimentKinds() { return kKinds; }
+
 ModelFamily ModelFamilyFromString(const std::string& name) {
   if (name == "windshield") return ModelFamily::kWindshield;
   if (name == "maxwell") return ModelFamily::kMaxwell;

@@ -72,8 +72,6 @@ ExploreVariable ReadVariable(const std::string& name, const nlohmann::json& boun
   for (const double bound : {v.lower, v.upper}) {
     WindshieldParams p = config.windshield;
     SetWindshieldParameter(p, name, bound, path);
-    std::string why;
-    if (!p.IsValid(config.excitation.mode, &why)) throw InputError(path + " = " + text + ": bound " + FormatNumber(bound) + " gives an invalid windshield (" + why + ")");
     try {
       (void)Windshield(p, config.excitation.mode);
     } catch (const InputError& error) {

@@ -318,6 +318,18 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
     result->warnings.push_back("the fitted model could not be simulated at " + std::to_string(failed.size()) +
                                " condition(s): " + JoinNames(failed));
 
+  std::vector<std::string> names;
+  std::vector<bool> log_scale;
+  std::vector<double> scales;
+  for (const FreeParameter& p : free) {
+    names.push_back(p.name);
+    log_scale.push_back(p.log_scale);
+    scales.push_back(p.scale());
+  }
+  // Rank first: a rank-deficient Jacobian goes straight to the pseudo-inverse.
+  const bool rank_deficient =
+      AnalyzeIdentifiability(jacobian, rows, names, log_scale, scales, std::sqrt(result->residual_variance)).rank_deficient;
+
   // Covariance of the fitted coordinates from ceres::Covariance, scaled by the residual variance.
   std::vector<double> covariance(np * np, kNaN);
   std::vector<bool> withheld(np, false);
@@ -336,7 +348,7 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
     cov_options.apply_loss_function = true;
     cov_options.num_threads = 1;
     bool computed = false;
-    {
+    if (!rank_deficient) {
       ceres::Covariance cov(cov_options);
       if (cov.Compute(blocks, set.problem.get())) {
         computed = true;
@@ -376,14 +388,6 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
       if (caa > 0.0 && cbb > 0.0) correlation[a * np + b] = covariance[a * np + b] / std::sqrt(caa * cbb);
     }
 
-  std::vector<std::string> names;
-  std::vector<bool> log_scale;
-  std::vector<double> scales;
-  for (const FreeParameter& p : free) {
-    names.push_back(p.name);
-    log_scale.push_back(p.log_scale);
-    scales.push_back(p.scale());
-  }
   result->identifiability = AnalyzeIdentifiability(jacobian, rows, names, log_scale, scales,
                                                    std::sqrt(result->residual_variance), correlation);
   const IdentifiabilityReport& id = result->identifiability;

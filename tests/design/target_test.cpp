@@ -67,16 +67,42 @@ TEST(DesignTarget, TableInterpolatesLinearlyInLogFrequency) {
   const nlohmann::json section = {{"table", {Row(1.0, 1e6, 1e5), Row(4.0, 3e6, 5e4)}}};
   const DesignTarget t = ParseDesignTarget(section, "design.target");
   EXPECT_EQ(t.source, TargetSource::kTable);
-  // Band [1, 4] with 3 points: 1, 2, 4 Hz; 2 Hz is halfway in log f.
+  // Band [1, 4] with 3 points: 1, 2, 4 Hz; 2 Hz is halfway in log f and two points make PCHIP a
+  // straight line in log-log: the geometric mean.
   const DesignTargetValues v = EvaluateTarget(t, {0.001}, LogSpacedFrequencies(1.0, 4.0, 3), {});
   ASSERT_EQ(v.frequencies_Hz.size(), 3u);
-  EXPECT_NEAR(v.k_storage_N_per_m[1], 2e6, 2e6 * kExact);
-  EXPECT_NEAR(v.c_eq_Ns_per_m[1], 7.5e4, 7.5e4 * kExact);
+  EXPECT_NEAR(v.k_storage_N_per_m[1], std::sqrt(3.0) * 1e6, 2e6 * kExact);
+  EXPECT_NEAR(v.c_eq_Ns_per_m[1], std::sqrt(5e9), 7.5e4 * kExact);
   EXPECT_EQ(v.k_storage_N_per_m[2], 3e6);
   EXPECT_TRUE(v.dropped_frequencies_Hz.empty());
   // Round trip of the resolved section.
   const DesignTarget again = ParseDesignTarget(t.ToJson(), "design.target");
   EXPECT_EQ(again.points.size(), 2u);
+}
+
+// PCHIP in log-log is exact for power laws (here K' ~ f^0.7, C_eq ~ f^-1.3) and follows a Maxwell
+// damper tabulated at 0.25, 0.5, 1, 2, 3, 5, 10 Hz to 0.5 % over the band.
+TEST(DesignTarget, TableInterpolationIsExactForPowerLawsAndCloseForAMaxwellDamper) {
+  nlohmann::json power = nlohmann::json::array(), maxwell = nlohmann::json::array();
+  const double ks = 8.82e6, c = 2452.5e3;
+  for (double f : {0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 10.0}) {
+    power.push_back(Row(f, 1e6 * std::pow(f, 0.7), 1e5 * std::pow(f, -1.3)));
+    const double wt = 2 * M_PI * f * c / ks;
+    maxwell.push_back(Row(f, ks * wt * wt / (1 + wt * wt), c / (1 + wt * wt)));
+  }
+  const auto band = LogSpacedFrequencies(0.5, 3.0, 6);
+  const DesignTargetValues p = EvaluateTarget(ParseDesignTarget({{"table", power}}, "design.target"), {0.001}, band, {});
+  const DesignTargetValues m = EvaluateTarget(ParseDesignTarget({{"table", maxwell}}, "design.target"), {0.001}, band, {});
+  constexpr double kPowerLawRelTolerance = 1e-12;
+  constexpr double kMaxwellTableRelTolerance = 0.005;
+  for (std::size_t i = 0; i < band.size(); ++i) {
+    const double f = band[i];
+    EXPECT_NEAR(p.k_storage_N_per_m[i] / (1e6 * std::pow(f, 0.7)), 1.0, kPowerLawRelTolerance);
+    EXPECT_NEAR(p.c_eq_Ns_per_m[i] / (1e5 * std::pow(f, -1.3)), 1.0, kPowerLawRelTolerance);
+    const double wt = 2 * M_PI * f * c / ks;
+    EXPECT_NEAR(m.k_storage_N_per_m[i] / (ks * wt * wt / (1 + wt * wt)), 1.0, kMaxwellTableRelTolerance) << f;
+    EXPECT_NEAR(m.c_eq_Ns_per_m[i] / (c / (1 + wt * wt)), 1.0, kMaxwellTableRelTolerance) << f;
+  }
 }
 
 TEST(DesignTarget, BandPointsOutsideTheTableAreDroppedNotExtrapolated) {
@@ -181,7 +207,7 @@ TEST(DesignTarget, MeasuredFilesGoThroughTheLoopPipelineAndMatchByAmplitude) {
   const DesignTargetValues v = EvaluateTarget(t, {0.001}, {1.0, std::sqrt(2.0), 2.0}, {});
   ASSERT_EQ(v.frequencies_Hz.size(), 3u);
   EXPECT_NEAR(v.k_storage_N_per_m[0], 2e6, 2e6 * kMeasuredRelTolerance);
-  EXPECT_NEAR(v.k_storage_N_per_m[1], 3e6, 3e6 * kMeasuredRelTolerance);  // halfway in log f
+  EXPECT_NEAR(v.k_storage_N_per_m[1], std::sqrt(8.0) * 1e6, 3e6 * kMeasuredRelTolerance);  // log-log midpoint
   EXPECT_NEAR(v.c_eq_Ns_per_m[2], 5e4, 5e4 * kMeasuredRelTolerance);
   EXPECT_THAT(Message([&] { ParseDesignTarget({{"files", {"none*.csv"}}}, "design.target", dir.path()); }),
               HasSubstr("none*.csv"));

@@ -162,5 +162,184 @@ TEST(Fitter, NoisyRecoveryAndStandardErrorCoverageOverTwentySeeds) {
   }
 }
 
+// The synthetic inter-car damper set: bilinear Maxwell damper (Ks 8.82 MN/m, c1 2452.5 kN s/m up
+// to 0.004 m/s, c2 49.95 kN s/m) on a 0.25-10 Hz x 0.5-3 mm grid, lab-style records.
+TEST(Fitter, MaxwellInterCarDamperRecoveredWithinTwoPercent) {
+  constexpr double kWithin = 0.02;
+  FitModel truth;
+  truth.family = ModelFamily::kMaxwell;  // MaxwellDamperParams defaults are the published set
+  std::vector<Condition> grid;
+  for (double f : {0.25, 1.0, 4.0, 10.0})
+    for (double x : {0.5e-3, 2e-3, 3e-3}) grid.push_back({f, x, 0.0});
+  std::vector<FitCondition> conditions;
+  PreprocessOptions pre;
+  pre.phase_bins = 128;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    // From rest; the Maxwell time constant c1/Ks = 0.28 s dies out within the 4 settle cycles.
+    const TimeResponse clean = fit_test::CleanRecord(truth, grid[i].frequency_Hz, grid[i].amplitude_m, 8.0,
+                                                     kSampleRateHz, 4.0);
+    const Measurement m = fit_test::NoisyRecord(clean, 150.0, 5.0, 100 + i, "damper " + std::to_string(i));
+    conditions.push_back(MakeFitCondition(PreprocessMeasurement(m, pre), FitWeights::kNoise));
+  }
+  FitModel base = truth;
+  // Starts 30 % away from the truth.
+  const std::vector<FreeParameter> free = {{"series_stiffness_N_per_m", 8.82e6 * 1.3, 1e6, 1e8, true},
+                                           {"damping_Ns_per_m", 2452.5e3 * 0.7, 1e5, 1e8, true},
+                                           {"blowoff_velocity_m_per_s", 0.004 * 1.3, 1e-4, 0.1, true},
+                                           {"post_blowoff_damping_Ns_per_m", 49.95e3 * 1.3, 1e3, 1e7, true}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 128;
+  const FitResult r = FitParameters(base, free, conditions, options);
+  ASSERT_TRUE(r.converged) << r.message;
+  const double truths[] = {8.82e6, 2452.5e3, 0.004, 49.95e3};
+  for (std::size_t k = 0; k < free.size(); ++k)
+    EXPECT_NEAR(r.parameters[k].value, truths[k], kWithin * truths[k]) << r.parameters[k].name;
+  EXPECT_FALSE(r.poor_fit);
+  EXPECT_TRUE(r.identifiability.identifiable);
+  std::printf("%s", r.BriefReport().c_str());
+}
+
+TEST(Fitter, FailingRegionsAreCountedNotFatal) {
+  // Bounds that reach failing regions: a bellow volume the 3 mm stroke empties (Va0 < Ae0*X =
+  // 75 cm^3) and a charge near vacuum (P0 = 1.3 kPa). Latin-hypercube starts land in them; Ceres steps into them.
+  const FitModel truth = Prototype(0.65, 1.4, 0.0);
+  std::vector<FitCondition> conditions;
+  for (const Condition& c : {Condition{1.0, 3e-3, 0.0}, Condition{4.0, 1e-3, 0.5}})
+    conditions.push_back(SimulatedCondition(truth, c.frequency_Hz, c.amplitude_m, c.phase_rad, 64, 20.0, 3));
+  const std::vector<FreeParameter> free = {{"main_volume_m3", 2e-3, 1e-6, 1e-2, true},
+                                           {"charge_gauge_pressure_Pa", 0.0, -0.99e5, 1.0e6, false}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 64;
+  options.multistart = 6;
+  options.seed = 3;
+  options.threads = 2;
+  const FitResult r = FitParameters(truth, free, conditions, options);
+  EXPECT_GT(r.simulation_failures, 0);
+  ASSERT_GE(r.best_start, 0);
+  int dropped = 0;
+  for (const StartSummary& s : r.starts) dropped += s.usable ? 0 : 1;
+  EXPECT_GT(dropped, 0);
+  EXPECT_TRUE(std::isfinite(r.cost));
+  // The best start still finds the generating parameters.
+  EXPECT_NEAR(r.parameters[0].value, 0.44e-3, 0.01 * 0.44e-3);
+  EXPECT_NEAR(r.parameters[1].value, 5.0e5, 0.01 * 5.0e5);
+  bool mentioned = false;
+  for (const std::string& w : r.warnings) mentioned = mentioned || w.find("simulations failed") != std::string::npos;
+  EXPECT_TRUE(mentioned);
+}
+
+TEST(Fitter, ProductOnlyParametersAreFlaggedAsNotIdentifiable) {
+  // The orifice enters only through Cd*A = Cd*pi*d^2/4: discharge_coefficient and
+  // orifice_diameter_m cannot be told apart, whatever the data.
+  const FitModel truth = Prototype(0.65, 1.4, 0.0);
+  std::vector<FitCondition> conditions;
+  for (const Condition& c : {Condition{0.7, 1e-3, 0.0}, Condition{2.0, 2e-3, 0.5}})
+    conditions.push_back(SimulatedCondition(truth, c.frequency_Hz, c.amplitude_m, c.phase_rad, 64, 20.0, 8));
+  const std::vector<FreeParameter> free = {{"discharge_coefficient", 0.5, 0.2, 1.0, true},
+                                           {"orifice_diameter_m", 1.8e-3, 0.5e-3, 5e-3, true}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 64;
+  const FitResult r = FitParameters(truth, free, conditions, options);
+  const IdentifiabilityReport& id = r.identifiability;
+  EXPECT_FALSE(id.identifiable);
+  EXPECT_GT(id.condition_number, 1e6);
+  EXPECT_EQ(id.involved.size(), 2u);
+  // The weakest direction is the product-preserving one: d ln Cd = -2 d ln d, i.e. (0.894, -0.447).
+  ASSERT_EQ(id.weakest_direction.size(), 2u);
+  EXPECT_EQ(id.weakest_direction[0].parameter, "discharge_coefficient");
+  EXPECT_NEAR(id.weakest_direction[0].component, 2.0 / std::sqrt(5.0), 1e-3);
+  EXPECT_NEAR(id.weakest_direction[1].component, -1.0 / std::sqrt(5.0), 1e-3);
+  bool warned = false;
+  for (const std::string& w : r.warnings)
+    warned = warned || w.find("discharge_coefficient and orifice_diameter_m cannot be separated") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // No garbage standard errors: withheld, and the covariance says why.
+  EXPECT_TRUE(r.covariance_rank_deficient);
+  for (const ParameterEstimate& p : r.parameters) EXPECT_FALSE(p.has_std_error) << p.name;
+  // The product itself is recovered.
+  const double product = r.parameters[0].value * r.parameters[1].value * r.parameters[1].value;
+  EXPECT_NEAR(product, 0.65 * 1.5e-3 * 1.5e-3, 0.01 * 0.65 * 1.5e-3 * 1.5e-3);
+}
+
+TEST(Fitter, MultistartIsReproducibleWhateverTheThreadCount) {
+  FitModel truth;
+  truth.family = ModelFamily::kMaxwell;
+  truth.damper.law = DamperLaw::kLinear;
+  std::vector<FitCondition> conditions;
+  for (const Condition& c : {Condition{0.5, 1e-3, 0.0}, Condition{3.0, 1e-3, 0.2}})
+    conditions.push_back(SimulatedCondition(truth, c.frequency_Hz, c.amplitude_m, c.phase_rad, 32, 50.0, 4));
+  const std::vector<FreeParameter> free = {{"series_stiffness_N_per_m", 5e6, 1e6, 1e8, true},
+                                           {"damping_Ns_per_m", 1e6, 1e5, 1e8, true}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 32;
+  options.multistart = 4;
+  options.threads = 1;
+  const FitResult a = FitParameters(truth, free, conditions, options);
+  options.threads = 3;
+  const FitResult b = FitParameters(truth, free, conditions, options);
+  ASSERT_EQ(a.starts.size(), 4u);
+  EXPECT_EQ(a.best_start, b.best_start);
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    EXPECT_EQ(a.parameters[k].value, b.parameters[k].value);
+    EXPECT_EQ(a.parameters[k].std_error, b.parameters[k].std_error);
+  }
+  for (std::size_t s = 0; s < a.starts.size(); ++s) {
+    EXPECT_EQ(a.starts[s].initial, b.starts[s].initial);
+    EXPECT_EQ(a.starts[s].final_cost, b.starts[s].final_cost);
+  }
+  // Start 0 is the configured initial point; the others are Latin-hypercube points in the bounds.
+  EXPECT_EQ(a.starts[0].initial, (std::vector<double>{5e6, 1e6}));
+  EXPECT_EQ(a.start_cost_spread, a.start_cost_spread);  // finite
+}
+
+TEST(Fitter, RobustLossDownweightsACorruptedCondition) {
+  // One test condition logged with a wrong gain (force x 1.3): least squares is pulled off, the
+  // Cauchy loss on whole conditions is not.
+  FitModel truth;
+  truth.family = ModelFamily::kMaxwell;
+  truth.damper.law = DamperLaw::kLinear;
+  std::vector<FitCondition> conditions;
+  int i = 0;
+  for (double f : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0})
+    conditions.push_back(SimulatedCondition(truth, f, 1e-3, 0.0, 32, 50.0, 20 + i++));
+  for (double& force : conditions[2].force_N) force *= 1.3;
+  const std::vector<FreeParameter> free = {{"series_stiffness_N_per_m", 6e6, 1e6, 1e8, true},
+                                           {"damping_Ns_per_m", 1.5e6, 1e5, 1e8, true}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 32;
+  const FitResult plain = FitParameters(truth, free, conditions, options);
+  options.loss = FitLoss::kCauchy;
+  options.loss_scale_N = 200.0;  // RMS force error of a condition that counts as normal
+  const FitResult robust = FitParameters(truth, free, conditions, options);
+  const double error_plain = std::abs(plain.parameters[1].value / 2452.5e3 - 1.0);
+  const double error_robust = std::abs(robust.parameters[1].value / 2452.5e3 - 1.0);
+  EXPECT_LT(error_robust, 0.2 * error_plain);
+  EXPECT_LT(error_robust, 0.01);
+}
+
+TEST(Fitter, InvalidInputNamesTheKey) {
+  FitModel model;
+  auto message = [&](std::vector<FreeParameter> free) {
+    try {
+      ValidateFreeParameters(model, free);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message({{"discharge_coefficient", 0.6, 0.0, 1.0, true}}),
+            "fit.free.discharge_coefficient.lower = 0: must be > 0 (a positive parameter, fitted in log scale)");
+  EXPECT_EQ(message({{"discharge_coefficient", 1.2, 0.3, 1.5, true}}).substr(0, 80),
+            "fit.free.discharge_coefficient.upper = 1.5: outside the model's valid range (win");
+  EXPECT_EQ(message({{"discharge_coefficient", 0.2, 0.3, 0.9, true}}),
+            "fit.free.discharge_coefficient.initial = 0.2: must lie in [lower, upper] = [0.3, 0.9]");
+  EXPECT_EQ(message({{"subunit_count", 2, 1, 5, true}}),
+            "fit.free.subunit_count: the subunit count is an integer and cannot be fitted; fit each count separately");
+  EXPECT_EQ(message({{"series_stiffness_N_per_m", 1e6, 1e5, 1e7, true}}).substr(0, 77),
+            "fit.free.series_stiffness_N_per_m: unknown parameter for model \"windshield\" (");
+  EXPECT_EQ(message({{"polytropic_exponent", 1.3, 1.4, 1.2, true}}),
+            "fit.free.polytropic_exponent.upper = 1.2: must be > lower (1.4)");
+}
+
 }  // namespace
 }  // namespace pneushield

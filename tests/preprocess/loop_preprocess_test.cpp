@@ -255,21 +255,19 @@ TEST(Preprocess, StrokeRampUpIsDropped) {
 }
 
 TEST(Preprocess, SteadyCycleToCycleScatterIsNotTakenForAStartUp) {
-  // Force gain varying +-8 % from cycle to cycle, like the rig's 1 A records: consecutive cycles differ by
-  // more than the 2 % tolerance all along, which is scatter, not a start-up.
+  // Force gain alternating by 4-12 % between consecutive cycles, like the rig's 1 A records: the change
+  // exceeds the 2 % tolerance all along, which is scatter, not a start-up.
   SyntheticRecord r;
   r.duration_s = 11.0;
   std::vector<double> gain;
-  std::mt19937_64 rng(r.seed);
-  std::uniform_real_distribution<double> uniform(-0.08, 0.08);
-  for (int k = 0; k < 20; ++k) gain.push_back(1.0 + uniform(rng));
+  for (int k = 0; k < 20; ++k) gain.push_back(1.0 + 0.04 * (k % 2 == 0 ? 1.0 : -1.0) * (1.0 + 0.5 * std::sin(k)));
   const double force_amplitude = r.ForceAmplitude();
   r.extra_force = [&](double t) {
     const auto cycle = static_cast<std::size_t>((t - r.start_time_s) * r.frequency_Hz);
     return (gain[cycle] - 1.0) * force_amplitude * std::sin(r.Omega() * t + r.phase_rad);
   };
   const PreprocessedLoop p = PreprocessMeasurement(r.Make(), PreprocessOptions{});
-  EXPECT_LE(p.cycles_dropped, 1);
+  EXPECT_EQ(p.cycles_dropped, 0);
   EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the force scatters by "),
                                          HasSubstr("more than transient_tolerance 2.0%"))));
 }

@@ -55,6 +55,9 @@ struct ExperimentConfig {
   nlohmann::json Resolved() const;
 };
 
+// The valid values of `kind`.
+const std::vector<std::string>& ExperimentKinds();
+
 // Applies "key.path=value" (value parsed as JSON, else taken as a string). Throws InputError.
 void ApplyOverride(nlohmann::json* config, const std::string& assignment);
 
