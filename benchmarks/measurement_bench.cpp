@@ -50,7 +50,8 @@ const std::string& Generated10MBFile() {
       const double theta = 2.0 * M_PI * 2.5 * t;
       const double x_mm = 12.0 * std::sin(theta);
       const double f_kN = 1.5 * std::sin(theta + 0.6) + 0.01 * noise(rng);
-      const int n = std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.5f\n", t, x_mm, f_kN, 1.0 + 0.2 * std::sin(theta));
+      const int n = std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.5f\n", t, x_mm, f_kN,
+                                  1.0 + 0.2 * std::sin(theta));
       out.write(line, n);
       bytes += static_cast<std::size_t>(n);
     }

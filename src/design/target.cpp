@@ -101,6 +101,15 @@ double Pchip(const std::vector<double>& x, const std::vector<double>& y, double 
 // 1, 2, 3, 5, 10 Hz it reproduces the 0.5-3 Hz band to 0.5 %, where linear interpolation of the
 // values in log f misses C_eq by up to 15 %). f outside the data takes the end value.
 void Interpolate(const Curve& curve, double f, double* k, double* c) {
+  // At a data point (or beyond the ends) the data itself, not exp(log(value)).
+  for (std::size_t i = 0; i < curve.f.size(); ++i) {
+    const bool before = i == 0 && f <= curve.f[i], after = i + 1 == curve.f.size() && f >= curve.f[i];
+    if (before || after || Close(f, curve.f[i])) {
+      *k = curve.k[i];
+      *c = curve.c[i];
+      return;
+    }
+  }
   std::vector<double> lf(curve.f.size()), lk(curve.f.size()), lc(curve.f.size());
   for (std::size_t i = 0; i < curve.f.size(); ++i) {
     lf[i] = std::log(curve.f[i]);

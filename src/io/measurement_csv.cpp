@@ -47,13 +47,20 @@ struct RoleName {
   const char* name;
 };
 constexpr RoleName kRoleNames[] = {
-    {Quantity::kTime, "time"},          {Quantity::kTime, "t"},
-    {Quantity::kDisplacement, "displacement"}, {Quantity::kDisplacement, "disp"},
-    {Quantity::kDisplacement, "x"},     {Quantity::kDisplacement, "stroke"},
-    {Quantity::kDisplacement, "position"}, {Quantity::kForce, "force"},
-    {Quantity::kForce, "f"},            {Quantity::kForce, "load"},
-    {Quantity::kVelocity, "velocity"},  {Quantity::kVelocity, "vel"},
-    {Quantity::kVelocity, "v"},         {Quantity::kPressure, "pressure"},
+    {Quantity::kTime, "time"},
+    {Quantity::kTime, "t"},
+    {Quantity::kDisplacement, "displacement"},
+    {Quantity::kDisplacement, "disp"},
+    {Quantity::kDisplacement, "x"},
+    {Quantity::kDisplacement, "stroke"},
+    {Quantity::kDisplacement, "position"},
+    {Quantity::kForce, "force"},
+    {Quantity::kForce, "f"},
+    {Quantity::kForce, "load"},
+    {Quantity::kVelocity, "velocity"},
+    {Quantity::kVelocity, "vel"},
+    {Quantity::kVelocity, "v"},
+    {Quantity::kPressure, "pressure"},
     {Quantity::kPressure, "p"},
 };
 
@@ -76,7 +83,7 @@ struct UnitAlias {
 };
 constexpr UnitAlias kUnitAliases[] = {
     {"\xC2\xB5m", "um"}, {"\xCE\xBCm", "um"},  // micro sign U+00B5, Greek mu U+03BC
-    {"KN", "kN"},       {"sec", "s"},   {"msec", "ms"},
+    {"KN", "kN"},        {"sec", "s"},        {"msec", "ms"},
 };
 
 const UnitEntry* FindUnit(Quantity q, std::string_view unit) {
@@ -192,8 +199,8 @@ void SplitFields(std::string_view line, Delimiter delimiter, std::vector<std::st
 void MergeUnitTokens(std::string_view line, std::vector<std::string_view>& fields) {
   std::vector<std::string_view> merged;
   for (std::string_view field : fields) {
-    const bool bare_unit = (field.front() == '[' && field.back() == ']') ||
-                           (field.front() == '(' && field.back() == ')');
+    const bool bare_unit =
+        (field.front() == '[' && field.back() == ']') || (field.front() == '(' && field.back() == ')');
     if (bare_unit && !merged.empty()) {
       const char* begin = merged.back().data();
       merged.back() = line.substr(static_cast<std::size_t>(begin - line.data()),
@@ -255,8 +262,10 @@ class Reader {
     throw InputError(name_ + ":" + std::to_string(line) + ": " + problem);
   }
   bool NextContentLine(std::string_view* line);
-  std::vector<ResolvedColumn> ResolveFromHeader(const std::vector<std::string_view>& header, Measurement* out);
-  std::vector<ResolvedColumn> ResolveFromMapping(const std::vector<std::string_view>* header, int field_count);
+  std::vector<ResolvedColumn> ResolveFromHeader(const std::vector<std::string_view>& header,
+                                                Measurement* out);
+  std::vector<ResolvedColumn> ResolveFromMapping(const std::vector<std::string_view>* header,
+                                                 int field_count);
   void CheckRoles(const std::vector<ResolvedColumn>& columns, bool from_header) const;
   double ScaleFor(Quantity q, const std::string& unit, const std::string& label) const;
 
@@ -316,7 +325,8 @@ std::vector<ResolvedColumn> Reader::ResolveFromHeader(const std::vector<std::str
     column.scale_to_si = ScaleFor(*role, parsed.unit, label);
     columns.push_back(column);
   }
-  if (!ignored.empty()) out->warnings.push_back(name_ + ": ignored columns with unknown names: " + JoinComma(ignored));
+  if (!ignored.empty())
+    out->warnings.push_back(name_ + ": ignored columns with unknown names: " + JoinComma(ignored));
   return columns;
 }
 
@@ -343,8 +353,8 @@ std::vector<ResolvedColumn> Reader::ResolveFromMapping(const std::vector<std::st
         }
       }
       if (column.index < 0) {
-        Fail(line_number_, "data.columns: no header column named '" + mapping.name + "' (header: " +
-                               JoinComma(names) + ")");
+        Fail(line_number_, "data.columns: no header column named '" + mapping.name +
+                               "' (header: " + JoinComma(names) + ")");
       }
     } else if (mapping.index >= 0) {
       if (mapping.index >= field_count) {
@@ -353,23 +363,25 @@ std::vector<ResolvedColumn> Reader::ResolveFromMapping(const std::vector<std::st
                                " fields (indices 0.." + std::to_string(field_count - 1) + ")");
       }
       column.index = mapping.index;
-      if (header != nullptr) header_unit = SplitHeaderName((*header)[static_cast<std::size_t>(column.index)]).unit;
+      if (header != nullptr)
+        header_unit = SplitHeaderName((*header)[static_cast<std::size_t>(column.index)]).unit;
     } else {
       Fail(line_number_, "data.columns entry " + std::to_string(k + 1) + " has neither a name nor an index");
     }
-    column.label = "column " + std::to_string(column.index + 1) +
-                   (header != nullptr ? " '" + std::string((*header)[static_cast<std::size_t>(column.index)]) + "'"
-                                      : std::string());
+    column.label =
+        "column " + std::to_string(column.index + 1) +
+        (header != nullptr ? " '" + std::string((*header)[static_cast<std::size_t>(column.index)]) + "'"
+                           : std::string());
     if (column.quantity == Quantity::kIgnore) continue;
     if (!mapping.unit.empty() && !header_unit.empty() &&
         FindUnit(column.quantity, mapping.unit) != FindUnit(column.quantity, header_unit)) {
-      Fail(line_number_, column.label + ": data.columns gives unit '" + mapping.unit + "' but the header says '" +
-                             header_unit + "'");
+      Fail(line_number_, column.label + ": data.columns gives unit '" + mapping.unit +
+                             "' but the header says '" + header_unit + "'");
     }
     column.unit = mapping.unit.empty() ? header_unit : mapping.unit;
     if (column.unit.empty()) {
-      Fail(line_number_, column.label + " (" + QuantityName(column.quantity) +
-                             ") has no unit; give it in data.columns");
+      Fail(line_number_,
+           column.label + " (" + QuantityName(column.quantity) + ") has no unit; give it in data.columns");
     }
     column.scale_to_si = ScaleFor(column.quantity, column.unit, column.label);
     columns.push_back(column);
@@ -425,8 +437,9 @@ Measurement Reader::Run() {
                                        : ResolveFromMapping(&header, static_cast<int>(header.size()));
   } else {
     if (options_.columns.empty()) {
-      Fail(line_number_, "no header row (the first line is numeric); map the columns in data.columns "
-                         "(index, quantity, unit)");
+      Fail(line_number_,
+           "no header row (the first line is numeric); map the columns in data.columns "
+           "(index, quantity, unit)");
     }
     columns = ResolveFromMapping(nullptr, static_cast<int>(fields.size()));
   }
@@ -434,18 +447,31 @@ Measurement Reader::Run() {
   const std::size_t expected_fields = fields.size();
 
   // Rough row count from the newlines, so the vectors grow once.
-  const std::size_t row_estimate = static_cast<std::size_t>(std::count(text_.begin() + static_cast<long>(pos_), text_.end(), '\n')) + 1;
+  const auto newlines = std::count(text_.begin() + static_cast<long>(pos_), text_.end(), '\n');
+  const std::size_t row_estimate = static_cast<std::size_t>(newlines) + 1;
   std::vector<std::vector<double>*> targets;
   const ResolvedColumn* time_column = nullptr;
   for (const ResolvedColumn& column : columns) {
     std::vector<double>* target = nullptr;
     switch (column.quantity) {
-      case Quantity::kTime: target = &out.time_s; time_column = &column; break;
-      case Quantity::kDisplacement: target = &out.displacement_m; break;
-      case Quantity::kForce: target = &out.force_N; break;
-      case Quantity::kVelocity: target = &out.velocity_m_per_s; break;
-      case Quantity::kPressure: target = &out.pressure_Pa; break;
-      case Quantity::kIgnore: break;
+      case Quantity::kTime:
+        target = &out.time_s;
+        time_column = &column;
+        break;
+      case Quantity::kDisplacement:
+        target = &out.displacement_m;
+        break;
+      case Quantity::kForce:
+        target = &out.force_N;
+        break;
+      case Quantity::kVelocity:
+        target = &out.velocity_m_per_s;
+        break;
+      case Quantity::kPressure:
+        target = &out.pressure_Pa;
+        break;
+      case Quantity::kIgnore:
+        break;
     }
     PNEUSHIELD_CHECK(target != nullptr) << "ignored columns are not resolved";
     target->reserve(row_estimate);
@@ -468,7 +494,8 @@ Measurement Reader::Run() {
       const std::string_view field = fields[static_cast<std::size_t>(column.index)];
       double value = 0.0;
       switch (ParseNumber(field, decimal_comma, &value)) {
-        case FieldStatus::kOk: break;
+        case FieldStatus::kOk:
+          break;
         case FieldStatus::kEmptyOrNaN:
           Fail(line_number_, "empty or NaN field in column " + std::to_string(column.index + 1));
         case FieldStatus::kInfinite:
@@ -483,8 +510,8 @@ Measurement Reader::Run() {
                                  " on this and the previous data row)");
         }
         if (!first_row && value < previous_time_raw) {
-          Fail(line_number_, "time not increasing (t=" + FormatNumber(value) + " " + column.unit + " after t=" +
-                                 FormatNumber(previous_time_raw) + " " + column.unit + ")");
+          Fail(line_number_, "time not increasing (t=" + FormatNumber(value) + " " + column.unit +
+                                 " after t=" + FormatNumber(previous_time_raw) + " " + column.unit + ")");
         }
         previous_time_raw = value;
       }
@@ -549,7 +576,8 @@ Measurement ReadMeasurementCsv(const std::string& path, const MeasurementReadOpt
   return ParseMeasurementCsv(text, path, options);
 }
 
-std::vector<std::string> ExpandFileGlobs(const std::vector<std::string>& patterns, const std::string& base_dir) {
+std::vector<std::string> ExpandFileGlobs(const std::vector<std::string>& patterns,
+                                         const std::string& base_dir) {
   // base_dir is literal text: escape its glob metacharacters.
   std::string escaped_base;
   for (char c : base_dir) {

@@ -48,15 +48,16 @@ double WrapToPi(double angle) { return WrapToTwoPi(angle + M_PI) - M_PI; }
 // ---- Least squares: y = c0 + c1*tau + sum_h (s_h sin(h w (t - t_mid)) + c_h cos(h w (t - t_mid))) -------
 
 struct HarmonicFit {
-  double offset = 0.0;       // at t_mid
-  double slope_per_s = 0.0;  // linear drift
+  double offset = 0.0;                                   // at t_mid
+  double slope_per_s = 0.0;                              // linear drift
   std::vector<double> sin_coefficient, cos_coefficient;  // harmonic h at index h-1
-  double residual_ss = 0.0;   // of the full model
-  double detrended_ss = 0.0;  // of the best straight line alone
+  double residual_ss = 0.0;                              // of the full model
+  double detrended_ss = 0.0;                             // of the best straight line alone
 };
 
-HarmonicFit FitHarmonicsWithDrift(const std::vector<double>& t, const std::vector<double>& y, std::size_t begin,
-                                  std::size_t end, double omega, int harmonics, double t_mid) {
+HarmonicFit FitHarmonicsWithDrift(const std::vector<double>& t, const std::vector<double>& y,
+                                  std::size_t begin, std::size_t end, double omega, int harmonics,
+                                  double t_mid) {
   const int p = 2 + 2 * harmonics;
   double half_span = 0.0;
   double y_mean = 0.0;
@@ -201,7 +202,8 @@ double PeriodogramPeak(const std::vector<double>& t, const std::vector<double>& 
   std::vector<std::complex<double>> spectrum;
   fft.fwd(spectrum, uniform);
   const double bin_Hz = 1.0 / (static_cast<double>(padded) * dt);
-  const std::size_t first_bin = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(1.0 / duration / bin_Hz)));
+  const std::size_t first_bin =
+      std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(1.0 / duration / bin_Hz)));
   std::size_t peak = first_bin;
   for (std::size_t k = first_bin; k + 1 < padded / 2; ++k) {
     if (std::norm(spectrum[k]) > std::norm(spectrum[peak])) peak = k;
@@ -287,8 +289,8 @@ double InterpolatePeriodicCubic(const std::vector<double>& values, double positi
 }
 
 // Values of y at phases start + 2*pi*(k + j/bins), k < cycles, j < bins; row-major by cycle.
-std::vector<double> ResampleCycles(const std::vector<double>& phase, const std::vector<double>& y, double start,
-                                   int cycles, int bins) {
+std::vector<double> ResampleCycles(const std::vector<double>& phase, const std::vector<double>& y,
+                                   double start, int cycles, int bins) {
   std::vector<double> out(static_cast<std::size_t>(cycles) * static_cast<std::size_t>(bins));
   std::size_t i = 0;
   for (std::size_t k = 0; k < out.size(); ++k) {
@@ -344,7 +346,8 @@ std::vector<double> RelativeCycleChanges(const std::vector<CycleDescriptor>& cyc
   }
   for (std::size_t k = 0; k < count; ++k) {
     change[k] = std::sqrt(std::pow(cycles[k + 1].mean - cycles[k].mean - steady_step, 2) +
-                          std::pow(cycles[k + 1].b1 - cycles[k].b1, 2) + std::pow(cycles[k + 1].a1 - cycles[k].a1, 2)) /
+                          std::pow(cycles[k + 1].b1 - cycles[k].b1, 2) +
+                          std::pow(cycles[k + 1].a1 - cycles[k].a1, 2)) /
                 scale;
   }
   return change;
@@ -366,15 +369,17 @@ std::vector<CycleDescriptor> DescribeCycles(const std::vector<double>& resampled
                                             double start_phase) {
   std::vector<CycleDescriptor> out;
   for (int k = 0; k < cycles; ++k) {
-    out.push_back(Describe(&resampled[static_cast<std::size_t>(k) * static_cast<std::size_t>(bins)], bins, start_phase));
+    out.push_back(Describe(&resampled[static_cast<std::size_t>(k) * static_cast<std::size_t>(bins)], bins,
+                           start_phase));
   }
   return out;
 }
 
 // Longest run of consecutive samples equal to the extreme value (max if `maximum`).
 int LongestRunAtExtreme(const std::vector<double>& y, std::size_t begin, std::size_t end, bool maximum) {
-  const double extreme = maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
-                                 : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
+  const double extreme =
+      maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
+              : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
   int longest = 0;
   int run = 0;
   for (std::size_t i = begin; i < end; ++i) {
@@ -385,13 +390,16 @@ int LongestRunAtExtreme(const std::vector<double>& y, std::size_t begin, std::si
 }
 
 void WarnIfClipped(const std::string& file, const char* what, const char* unit, const std::vector<double>& y,
-                   std::size_t begin, std::size_t end, double samples_per_cycle, std::vector<std::string>* warnings) {
-  const int threshold = std::max(kMinClipRun, static_cast<int>(std::ceil(kMinClipRunCycleFraction * samples_per_cycle)));
+                   std::size_t begin, std::size_t end, double samples_per_cycle,
+                   std::vector<std::string>* warnings) {
+  const int threshold =
+      std::max(kMinClipRun, static_cast<int>(std::ceil(kMinClipRunCycleFraction * samples_per_cycle)));
   for (const bool maximum : {true, false}) {
     const int run = LongestRunAtExtreme(y, begin, end, maximum);
     if (run < threshold) continue;
-    const double extreme = maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
-                                   : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
+    const double extreme =
+        maximum ? *std::max_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end))
+                : *std::min_element(y.begin() + static_cast<long>(begin), y.begin() + static_cast<long>(end));
     warnings->push_back(file + ": " + what + " looks clipped at its " + (maximum ? "maximum " : "minimum ") +
                         Rounded(extreme) + " " + unit + " (" + std::to_string(run) +
                         " consecutive equal samples); check the sensor and amplifier range");
@@ -405,11 +413,15 @@ bool PreprocessOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = message;
     return false;
   };
-  if (phase_bins < 16 || phase_bins > (1 << 20)) return fail("phase_bins must be in [16, 1048576], got " + std::to_string(phase_bins));
-  if (!(transient_tolerance > 0.0)) return fail("transient_tolerance must be > 0, got " + FormatNumber(transient_tolerance));
-  if (!(drift_warning_fraction > 0.0)) return fail("drift_warning_fraction must be > 0, got " + FormatNumber(drift_warning_fraction));
+  if (phase_bins < 16 || phase_bins > (1 << 20))
+    return fail("phase_bins must be in [16, 1048576], got " + std::to_string(phase_bins));
+  if (!(transient_tolerance > 0.0))
+    return fail("transient_tolerance must be > 0, got " + FormatNumber(transient_tolerance));
+  if (!(drift_warning_fraction > 0.0))
+    return fail("drift_warning_fraction must be > 0, got " + FormatNumber(drift_warning_fraction));
   if (min_cycles < 2) return fail("min_cycles must be >= 2, got " + std::to_string(min_cycles));
-  if (min_samples_per_cycle < 4) return fail("min_samples_per_cycle must be >= 4, got " + std::to_string(min_samples_per_cycle));
+  if (min_samples_per_cycle < 4)
+    return fail("min_samples_per_cycle must be >= 4, got " + std::to_string(min_samples_per_cycle));
   if (!(min_explained_variance > 0.0 && min_explained_variance < 1.0)) {
     return fail("min_explained_variance must be in (0, 1), got " + FormatNumber(min_explained_variance));
   }
@@ -423,17 +435,20 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   const std::vector<double>& t = m.time_s;
   const std::size_t n = t.size();
   if (m.displacement_m.size() != n || m.force_N.size() != n) {
-    throw InputError(file + ": time, displacement and force have different lengths (" + std::to_string(n) + ", " +
-                     std::to_string(m.displacement_m.size()) + ", " + std::to_string(m.force_N.size()) + ")");
+    throw InputError(file + ": time, displacement and force have different lengths (" + std::to_string(n) +
+                     ", " + std::to_string(m.displacement_m.size()) + ", " +
+                     std::to_string(m.force_N.size()) + ")");
   }
-  const std::size_t min_samples = static_cast<std::size_t>(options.min_cycles) *
-                                  static_cast<std::size_t>(options.min_samples_per_cycle);
+  const std::size_t min_samples =
+      static_cast<std::size_t>(options.min_cycles) * static_cast<std::size_t>(options.min_samples_per_cycle);
   if (n < std::max<std::size_t>(min_samples, 8)) {
     throw InputError(file + ": " + std::to_string(n) + " samples, need at least " +
-                     std::to_string(std::max<std::size_t>(min_samples, 8)) + " (min_cycles x min_samples_per_cycle)");
+                     std::to_string(std::max<std::size_t>(min_samples, 8)) +
+                     " (min_cycles x min_samples_per_cycle)");
   }
   for (std::size_t i = 1; i < n; ++i) {
-    if (!(t[i] > t[i - 1])) throw InputError(file + ": time not increasing at sample " + std::to_string(i + 1));
+    if (!(t[i] > t[i - 1]))
+      throw InputError(file + ": time not increasing at sample " + std::to_string(i + 1));
   }
 
   PreprocessedLoop out;
@@ -441,12 +456,13 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   out.sample_rate_Hz = static_cast<double>(n - 1) / (t[n - 1] - t[0]);
 
   // 1. Stroke frequency over the whole record.
-  const StrokeFit record_fit = FitStroke(t, m.displacement_m, 0, n, PeriodogramPeak(t, m.displacement_m, 0, n));
+  const StrokeFit record_fit =
+      FitStroke(t, m.displacement_m, 0, n, PeriodogramPeak(t, m.displacement_m, 0, n));
   const double record_f = record_fit.omega / kTwoPi;
   if (record_fit.ExplainedVariance() < options.min_explained_variance) {
-    throw InputError(file + ": no dominant frequency in the displacement: the best sinusoid (" + Rounded(record_f) +
-                     " Hz) explains " + Percent(record_fit.ExplainedVariance()) + " of its detrended variance, need " +
-                     Percent(options.min_explained_variance));
+    throw InputError(file + ": no dominant frequency in the displacement: the best sinusoid (" +
+                     Rounded(record_f) + " Hz) explains " + Percent(record_fit.ExplainedVariance()) +
+                     " of its detrended variance, need " + Percent(options.min_explained_variance));
   }
   const double samples_per_cycle = out.sample_rate_Hz / record_f;
   if (samples_per_cycle < options.min_samples_per_cycle) {
@@ -457,7 +473,8 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   const int record_cycles = static_cast<int>(std::floor((t[n - 1] - t[0]) * record_f));
   if (record_cycles < options.min_cycles) {
     throw InputError(file + ": " + std::to_string(record_cycles) + " whole cycle(s) of the stroke at " +
-                     Rounded(record_f) + " Hz, need at least " + std::to_string(options.min_cycles) + " (min_cycles)");
+                     Rounded(record_f) + " Hz, need at least " + std::to_string(options.min_cycles) +
+                     " (min_cycles)");
   }
   out.cycles_total = record_cycles;
 
@@ -474,12 +491,15 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
                                          record_cycles, bins, start);
     std::vector<double> force_scales;
     for (const CycleDescriptor& d : f_cycles) force_scales.push_back(std::hypot(d.b1, d.a1));
-    const CycleChanges x_change(RelativeCycleChanges(x_cycles, record_fit.Amplitude()), options.transient_tolerance);
-    const CycleChanges f_change(RelativeCycleChanges(f_cycles, Median(force_scales)), options.transient_tolerance);
+    const CycleChanges x_change(RelativeCycleChanges(x_cycles, record_fit.Amplitude()),
+                                options.transient_tolerance);
+    const CycleChanges f_change(RelativeCycleChanges(f_cycles, Median(force_scales)),
+                                options.transient_tolerance);
     const auto unsettled = [&](int k) { return x_change.Unsettled(k) || f_change.Unsettled(k); };
     while (dropped < record_cycles - options.min_cycles && unsettled(dropped)) ++dropped;
     if (dropped > 0 && unsettled(dropped)) {
-      out.warnings.push_back(file + ": the start-up transient did not settle: consecutive cycles still differ by " +
+      out.warnings.push_back(file +
+                             ": the start-up transient did not settle: consecutive cycles still differ by " +
                              Percent(std::max(x_change.change[static_cast<std::size_t>(dropped)],
                                               f_change.change[static_cast<std::size_t>(dropped)])) +
                              "; kept the last " + std::to_string(record_cycles - dropped) + " cycles");
@@ -500,7 +520,8 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   const int kept_cycles = record_cycles - dropped;
   const double f = FitStroke(t, m.displacement_m, LowerBound(t, t_begin),
                              LowerBound(t, t_begin + kept_cycles / record_f), record_f)
-                       .omega / kTwoPi;
+                       .omega /
+                   kTwoPi;
   const int cycles = std::min(kept_cycles, static_cast<int>(std::floor((t[n - 1] - t_begin) * f)));
   if (cycles < options.min_cycles) {
     throw InputError(file + ": " + std::to_string(cycles) + " whole cycle(s) of the stroke at " + Rounded(f) +
@@ -513,8 +534,10 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
 
   // 4. Stroke and force drift, fitted with the periodic part over the whole cycles.
   const StrokeFit stroke = FitStrokeAtFrequency(t, m.displacement_m, begin, end, kTwoPi * f);
-  const int force_harmonics = std::clamp(static_cast<int>(samples_per_cycle) / kSamplesPerForceHarmonic, 1, kMaxForceHarmonics);
-  const HarmonicFit force_fit = FitHarmonicsWithDrift(t, m.force_N, begin, end, stroke.omega, force_harmonics, stroke.t_mid);
+  const int force_harmonics =
+      std::clamp(static_cast<int>(samples_per_cycle) / kSamplesPerForceHarmonic, 1, kMaxForceHarmonics);
+  const HarmonicFit force_fit =
+      FitHarmonicsWithDrift(t, m.force_N, begin, end, stroke.omega, force_harmonics, stroke.t_mid);
   out.frequency_Hz = f;
   out.amplitude_m = stroke.Amplitude();
   out.offset_m = stroke.fit.offset;
@@ -541,7 +564,9 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   loop.displacement.assign(static_cast<std::size_t>(bins), 0.0);
   loop.force.assign(static_cast<std::size_t>(bins), 0.0);
   out.force_noise_per_bin_N.assign(static_cast<std::size_t>(bins), 0.0);
-  const auto cell = [&](int cycle, std::size_t bin) { return static_cast<std::size_t>(cycle) * loop.force.size() + bin; };
+  const auto cell = [&](int cycle, std::size_t bin) {
+    return static_cast<std::size_t>(cycle) * loop.force.size() + bin;
+  };
   for (std::size_t j = 0; j < loop.force.size(); ++j) {
     double sum_x = 0.0, sum_f = 0.0;
     for (int k = 0; k < cycles; ++k) sum_x += x_bins[cell(k, j)], sum_f += f_bins[cell(k, j)];
@@ -565,8 +590,10 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
   for (int k = 0; k < cycles; ++k) {
     const std::size_t a = LowerBound(t, t_begin + k / f);
     const std::size_t b = k + 1 == cycles ? end : LowerBound(t, t_begin + (k + 1) / f);
-    out.raw_cycle_displacement_m.emplace_back(x.begin() + static_cast<long>(a), x.begin() + static_cast<long>(b));
-    out.raw_cycle_force_N.emplace_back(force.begin() + static_cast<long>(a), force.begin() + static_cast<long>(b));
+    out.raw_cycle_displacement_m.emplace_back(x.begin() + static_cast<long>(a),
+                                              x.begin() + static_cast<long>(b));
+    out.raw_cycle_force_N.emplace_back(force.begin() + static_cast<long>(a),
+                                       force.begin() + static_cast<long>(b));
   }
   out.cycles_used = cycles;
   out.metrics = ComputeLoopMetrics(loop);
@@ -576,20 +603,23 @@ PreprocessedLoop PreprocessMeasurement(const Measurement& m, const PreprocessOpt
     out.reversed = true;
     out.warnings.push_back(file + ": the loop runs the wrong way round (energy per cycle " +
                            Rounded(out.metrics.energy_per_cycle) +
-                           " J < 0): the force looks like a reaction force; set data.force_sign = -1 (or back to +1 if it is -1)");
+                           " J < 0): the force looks like a reaction force; set data.force_sign = -1 (or "
+                           "back to +1 if it is -1)");
   }
   WarnIfClipped(file, "force", "N", m.force_N, 0, n, samples_per_cycle, &out.warnings);
   WarnIfClipped(file, "displacement", "m", m.displacement_m, 0, n, samples_per_cycle, &out.warnings);
   const double force_amplitude = std::hypot(out.metrics.first_harmonic_sin, out.metrics.first_harmonic_cos);
   if (std::abs(out.force_drift_N) > options.drift_warning_fraction * force_amplitude) {
-    out.warnings.push_back(file + ": the force drifts by " + Rounded(out.force_drift_N) + " N over the used cycles (" +
-                           Percent(std::abs(out.force_drift_N) / force_amplitude) + " of the force amplitude " +
-                           Rounded(force_amplitude) + " N); the linear drift was removed");
+    out.warnings.push_back(
+        file + ": the force drifts by " + Rounded(out.force_drift_N) + " N over the used cycles (" +
+        Percent(std::abs(out.force_drift_N) / force_amplitude) + " of the force amplitude " +
+        Rounded(force_amplitude) + " N); the linear drift was removed");
   }
   if (std::abs(out.displacement_drift_m) > options.drift_warning_fraction * out.amplitude_m) {
-    out.warnings.push_back(file + ": the displacement drifts by " + Rounded(out.displacement_drift_m) +
-                           " m over the used cycles (" + Percent(std::abs(out.displacement_drift_m) / out.amplitude_m) +
-                           " of the stroke amplitude " + Rounded(out.amplitude_m) + " m); the linear drift was removed");
+    out.warnings.push_back(
+        file + ": the displacement drifts by " + Rounded(out.displacement_drift_m) +
+        " m over the used cycles (" + Percent(std::abs(out.displacement_drift_m) / out.amplitude_m) +
+        " of the stroke amplitude " + Rounded(out.amplitude_m) + " m); the linear drift was removed");
   }
   return out;
 }

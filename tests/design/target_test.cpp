@@ -63,7 +63,7 @@ TEST(LogSpacedFrequencies, EndpointsExactAndGeometric) {
   EXPECT_NEAR(LogSpacedFrequencies(1.0, 4.0, 1)[0], 2.0, kExact);
 }
 
-TEST(DesignTarget, TableInterpolatesLinearlyInLogFrequency) {
+TEST(DesignTarget, TableInterpolatesInLogLog) {
   const nlohmann::json section = {{"table", {Row(1.0, 1e6, 1e5), Row(4.0, 3e6, 5e4)}}};
   const DesignTarget t = ParseDesignTarget(section, "design.target");
   EXPECT_EQ(t.source, TargetSource::kTable);

@@ -4,24 +4,19 @@
 #include "fit_test_support.hpp"
 #include "pneushield/fit/fitter.hpp"
 using namespace pneushield;
-TEST(Scratch, Pipeline) {
-  FitModel truth; truth.windshield.subunit.discharge_coefficient=0.62; truth.windshield.subunit.polytropic_exponent=1.25; truth.windshield.subunit.effective_area_slope_m=0.5;
-  double fs[] = {0.5,1.5,3,6}; double xs[]={1e-3,3e-3,2e-3,0.5e-3};
-  for (double settle : {0.0, 20.0, 40.0}) for (double cycles : {10.0}) for (double noise : {0.0}) for (double drift : {2.0}) {
-  std::vector<FitCondition> cs;
-  PreprocessOptions pre; pre.phase_bins = 128;
-  for (int i=0;i<4;++i) {
-    auto m = fit_test::NoisyRecord(fit_test::CleanRecord(truth, fs[i], xs[i], cycles, 1000, settle), noise, drift, 7+i, "c"+std::to_string(i));
-    auto loop = PreprocessMeasurement(m, pre);
-    printf("  %g Hz: dropped %d used %d, noise %g, bin noise %g, f %.8g X %.8g\n", fs[i], loop.cycles_dropped, loop.cycles_used, loop.force_noise_N, loop.force_noise_per_bin_N[0], loop.frequency_Hz, loop.amplitude_m);
-    cs.push_back(MakeFitCondition(loop, FitWeights::kUniform));
-  }
-  FitModel base;
-  std::vector<FreeParameter> free = {{"discharge_coefficient", 0.43, 0.2, 1.0, true},{"polytropic_exponent", 1.63, 1.0, 1.67, true},{"effective_area_slope_m", 0.2, -2.0, 2.0, false}};
-  FitOptions o; o.residuals.solver.samples_per_period=128;
-  auto r = FitParameters(base, free, cs, o);
-  printf("settle %g cycles %g noise %g drift %g\n%s", settle, cycles, noise, drift, r.BriefReport().c_str());
-  for (auto& c : r.conditions) printf("  %s rms %g r2 %.8f\n", c.label.c_str(), c.rms_residual_N, c.r_squared);
-  printf("  s2 %g\n", r.residual_variance);
+TEST(Scratch, Failing) {
+  FitModel truth;
+  std::vector<FitCondition> conditions;
+  conditions.push_back(fit_test::SimulatedCondition(truth, 1.0, 3e-3, 0.0, 64, 20.0, 3));
+  conditions.push_back(fit_test::SimulatedCondition(truth, 4.0, 1e-3, 0.5, 64, 20.0, 3));
+  std::vector<FreeParameter> free = {{"main_volume_m3", 2e-3, 1e-6, 1e-2, true}, {"charge_gauge_pressure_Pa", 0.0, -0.99e5, 1.0e6, false}};
+  auto pts = MultistartPoints(free, 6, 3);
+  ResidualOptions ro; ro.solver.samples_per_period = 64;
+  for (auto& p : pts) {
+    for (auto& c : conditions) {
+      auto t0 = std::chrono::steady_clock::now();
+      auto e = EvaluateConditionResiduals(truth, free, c, p, ro, true);
+      printf("va0 %g pg %g: ok %d periods %d  %.3f s  %s\n", p[0], p[1], e.ok, e.periods_integrated, std::chrono::duration<double>(std::chrono::steady_clock::now()-t0).count(), e.message.c_str());
+    }
   }
 }

@@ -74,7 +74,8 @@ std::string Encode(const std::vector<Column>& columns, const std::string& delimi
   return text;
 }
 
-void ExpectSameNumbers(const std::vector<double>& actual, const std::vector<double>& expected, const std::string& what) {
+void ExpectSameNumbers(const std::vector<double>& actual, const std::vector<double>& expected,
+                       const std::string& what) {
   ASSERT_EQ(actual.size(), expected.size()) << what;
   for (std::size_t i = 0; i < expected.size(); ++i) {
     EXPECT_NEAR(actual[i], expected[i], kRoundTripRelTolerance * std::abs(expected[i]) + 1e-300)
@@ -132,27 +133,25 @@ TEST(MeasurementCsv, SemicolonWithDecimalCommaAndParenthesisUnits) {
 
 TEST(MeasurementCsv, TabWithSuffixUnits) {
   const Signal s = MakeSignal();
-  const std::string text = Encode({{"time_s", &s.time_s, 1.0},
-                                   {"x_mm", &s.displacement_m, 1e-3},
-                                   {"F_N", &s.force_N, 1.0}},
-                                  "\t", true);
+  const std::string text = Encode(
+      {{"time_s", &s.time_s, 1.0}, {"x_mm", &s.displacement_m, 1e-3}, {"F_N", &s.force_N, 1.0}}, "\t", true);
   ExpectSignal(ParseMeasurementCsv(text, "c.tsv", FromHeader()), s, "tab");
 }
 
 TEST(MeasurementCsv, WhitespaceWithSpacedBracketUnitsAndAlignment) {
   const Signal s = MakeSignal();
   // "time [s]" splits into two whitespace tokens; the reader glues the unit back on.
-  const std::string text = "   time [s]    disp [mm]   f [kN]\n" +
-                           Encode({{"", &s.time_s, 1.0}, {"", &s.displacement_m, 1e-3}, {"", &s.force_N, 1e3}},
-                                  "  \t ", false);
+  const std::string text =
+      "   time [s]    disp [mm]   f [kN]\n" +
+      Encode({{"", &s.time_s, 1.0}, {"", &s.displacement_m, 1e-3}, {"", &s.force_N, 1e3}}, "  \t ", false);
   ExpectSignal(ParseMeasurementCsv(text, "d.txt", FromHeader()), s, "whitespace");
 }
 
 TEST(MeasurementCsv, BomCrlfCommentsAndBlankLines) {
   const Signal s = MakeSignal();
-  std::string body = Encode({{"t_ms", &s.time_s, 1e-3}, {"position_um", &s.displacement_m, 1e-6},
-                             {"load_kN", &s.force_N, 1e3}},
-                            ",", true, false, "\r\n");
+  std::string body = Encode(
+      {{"t_ms", &s.time_s, 1e-3}, {"position_um", &s.displacement_m, 1e-6}, {"load_kN", &s.force_N, 1e3}},
+      ",", true, false, "\r\n");
   // A comment and a blank line in the middle of the data must not break it.
   const std::size_t middle = body.find("\r\n", body.size() / 2) + 2;
   body.insert(middle, "# operator note\r\n\r\n   \r\n");
@@ -162,10 +161,9 @@ TEST(MeasurementCsv, BomCrlfCommentsAndBlankLines) {
 
 TEST(MeasurementCsv, MicroSignUnitAndSpaceSeparatedUnit) {
   const Signal s = MakeSignal();
-  const std::string text = Encode({{"time s", &s.time_s, 1.0},
-                                   {"x [\xC2\xB5m]", &s.displacement_m, 1e-6},
-                                   {"force KN", &s.force_N, 1e3}},
-                                  ",", true);
+  const std::string text = Encode(
+      {{"time s", &s.time_s, 1.0}, {"x [\xC2\xB5m]", &s.displacement_m, 1e-6}, {"force KN", &s.force_N, 1e3}},
+      ",", true);
   ExpectSignal(ParseMeasurementCsv(text, "f.csv", FromHeader()), s, "micro-sign");
 }
 
@@ -185,9 +183,12 @@ TEST(MeasurementCsv, ColumnsInAnyOrderWithPressureAndVelocity) {
 
 TEST(MeasurementCsv, PressureUnitsPaKpaMpa) {
   const Signal s = MakeSignal();
-  for (const auto& [unit, scale] : std::vector<std::pair<std::string, double>>{{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}}) {
-    const std::string text = Encode({{"t [s]", &s.time_s, 1.0}, {"x [m]", &s.displacement_m, 1.0},
-                                     {"F [N]", &s.force_N, 1.0}, {"p [" + unit + "]", &s.pressure_Pa, scale}},
+  for (const auto& [unit, scale] :
+       std::vector<std::pair<std::string, double>>{{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}}) {
+    const std::string text = Encode({{"t [s]", &s.time_s, 1.0},
+                                     {"x [m]", &s.displacement_m, 1.0},
+                                     {"F [N]", &s.force_N, 1.0},
+                                     {"p [" + unit + "]", &s.pressure_Pa, scale}},
                                     ",", true);
     ExpectSameNumbers(ParseMeasurementCsv(text, "h.csv", FromHeader()).pressure_Pa, s.pressure_Pa, unit);
   }
@@ -195,8 +196,10 @@ TEST(MeasurementCsv, PressureUnitsPaKpaMpa) {
 
 TEST(MeasurementCsv, HeaderlessFileReadThroughIndexMapping) {
   const Signal s = MakeSignal();
-  const std::string text = Encode({{"", &s.time_s, 1e-3}, {"", &s.displacement_m, 1e-6},
-                                   {"", &s.velocity_m_per_s, 1e-3}, {"", &s.force_N, 1e3}},
+  const std::string text = Encode({{"", &s.time_s, 1e-3},
+                                   {"", &s.displacement_m, 1e-6},
+                                   {"", &s.velocity_m_per_s, 1e-3},
+                                   {"", &s.force_N, 1e3}},
                                   "   ", false);
   const Measurement m = ParseMeasurementCsv(text, "i.txt",
                                             ByIndex({{"", 0, Quantity::kTime, "ms"},
@@ -210,8 +213,10 @@ TEST(MeasurementCsv, HeaderlessFileReadThroughIndexMapping) {
 TEST(MeasurementCsv, MappingByNameOverridesHeaderRecognition) {
   const Signal s = MakeSignal();
   // Unknown header names, and a second "x" column that the mapping leaves out.
-  const std::string text = Encode({{"Zeit", &s.time_s, 1.0}, {"Weg [mm]", &s.displacement_m, 1e-3},
-                                   {"x [mm]", &s.force_N, 1.0}, {"Kraft", &s.force_N, 1e3}},
+  const std::string text = Encode({{"Zeit", &s.time_s, 1.0},
+                                   {"Weg [mm]", &s.displacement_m, 1e-3},
+                                   {"x [mm]", &s.force_N, 1.0},
+                                   {"Kraft", &s.force_N, 1e3}},
                                   ",", true);
   const Measurement m = ParseMeasurementCsv(text, "j.csv",
                                             ByIndex({{"zeit", -1, Quantity::kTime, "s"},
@@ -222,9 +227,8 @@ TEST(MeasurementCsv, MappingByNameOverridesHeaderRecognition) {
 
 TEST(MeasurementCsv, ForceSignIsAppliedAfterReading) {
   const Signal s = MakeSignal();
-  const std::string text = Encode({{"t [s]", &s.time_s, 1.0}, {"x [m]", &s.displacement_m, 1.0},
-                                   {"F [N]", &s.force_N, 1.0}},
-                                  ",", true);
+  const std::string text = Encode(
+      {{"t [s]", &s.time_s, 1.0}, {"x [m]", &s.displacement_m, 1.0}, {"F [N]", &s.force_N, 1.0}}, ",", true);
   MeasurementReadOptions options;
   options.force_sign = -1.0;
   const Measurement m = ParseMeasurementCsv(text, "k.csv", options);
@@ -234,12 +238,13 @@ TEST(MeasurementCsv, ForceSignIsAppliedAfterReading) {
 }
 
 TEST(MeasurementCsv, PlusSignsExponentsAndUnknownColumnWarning) {
-  const Measurement m = ParseMeasurementCsv("t [s];x [mm];F [N];temperature [C]\n+0,0;+1,5E+00;-2,5e-1;20\n0,5;1;2;21\n",
-                                            "l.csv", FromHeader());
+  const Measurement m = ParseMeasurementCsv(
+      "t [s];x [mm];F [N];temperature [C]\n+0,0;+1,5E+00;-2,5e-1;20\n0,5;1;2;21\n", "l.csv", FromHeader());
   EXPECT_THAT(m.time_s, ElementsAre(0.0, 0.5));
   EXPECT_THAT(m.displacement_m, ElementsAre(DoubleEq(1.5e-3), DoubleEq(1e-3)));
   EXPECT_THAT(m.force_N, ElementsAre(-0.25, 2.0));
-  EXPECT_THAT(m.warnings, ElementsAre("l.csv: ignored columns with unknown names: column 4 'temperature [C]'"));
+  EXPECT_THAT(m.warnings,
+              ElementsAre("l.csv: ignored columns with unknown names: column 4 'temperature [C]'"));
 }
 
 TEST(MeasurementCsv, ReadsFileFromDiskWithItsSize) {
@@ -269,7 +274,8 @@ TEST(MeasurementCsvErrors, UnknownUnitListsTheKnownOnes) {
   // Units are case-sensitive: millipascal is not megapascal.
   EXPECT_EQ(ErrorOf("t [s],x [mm],F [N],p [mPa]\n0,1,2,3\n"),
             "rig.csv:1: column 4 'p [mPa]': unknown unit 'mPa' for pressure (known: Pa, kPa, MPa, bar)");
-  EXPECT_EQ(ErrorOf("0 1 2\n", ByIndex({{"", 0, Quantity::kTime, "s"}, {"", 1, Quantity::kDisplacement, "mm"},
+  EXPECT_EQ(ErrorOf("0 1 2\n", ByIndex({{"", 0, Quantity::kTime, "s"},
+                                        {"", 1, Quantity::kDisplacement, "mm"},
                                         {"", 2, Quantity::kForce, "lbf"}})),
             "rig.csv:1: column 3: unknown unit 'lbf' for force (known: N, kN)");
 }
@@ -281,8 +287,9 @@ TEST(MeasurementCsvErrors, MissingColumns) {
   EXPECT_EQ(ErrorOf("# header follows\ntime [s],weg [mm],F [N]\n0,1,2\n"),
             "rig.csv:2: missing displacement column: no header name matches displacement, disp, x, stroke, "
             "position; rename it or map it in data.columns");
-  EXPECT_EQ(ErrorOf("0 1 2\n", ByIndex({{"", 0, Quantity::kTime, "s"}, {"", 1, Quantity::kDisplacement, "mm"}})),
-            "rig.csv:1: missing force column: data.columns maps no column to force");
+  EXPECT_EQ(
+      ErrorOf("0 1 2\n", ByIndex({{"", 0, Quantity::kTime, "s"}, {"", 1, Quantity::kDisplacement, "mm"}})),
+      "rig.csv:1: missing force column: data.columns maps no column to force");
 }
 
 TEST(MeasurementCsvErrors, TimeNotIncreasingAndRepeated) {
@@ -299,14 +306,17 @@ TEST(MeasurementCsvErrors, EmptyNaNInfiniteAndNonNumericFields) {
   EXPECT_EQ(ErrorOf("time [s],x [mm],F [N]\n0,1,2\n1,2,3\n2,3x,4\n"),
             "rig.csv:4: non-numeric field '3x' in column 2");
   // A decimal comma only counts with the semicolon delimiter.
-  EXPECT_EQ(ErrorOf("time [s]\tx [mm]\tF [N]\n0\t1,5\t2\n"), "rig.csv:2: non-numeric field '1,5' in column 2");
+  EXPECT_EQ(ErrorOf("time [s]\tx [mm]\tF [N]\n0\t1,5\t2\n"),
+            "rig.csv:2: non-numeric field '1,5' in column 2");
   // Fields outside the mapped columns are not checked.
   EXPECT_NO_THROW(ParseMeasurementCsv("time [s],x [mm],F [N],note\n0,1,2,\n1,2,3,n/a\n", "rig.csv", {}));
 }
 
 TEST(MeasurementCsvErrors, RaggedRow) {
-  EXPECT_EQ(ErrorOf("time [s],x [mm],v [mm/s],F [N]\n0,1,2,3\n\n1,2,3\n"), "rig.csv:4: ragged row: 3 fields, expected 4");
-  EXPECT_EQ(ErrorOf("0 1 2\n1 2 3 4\n", ByIndex({{"", 0, Quantity::kTime, "s"}, {"", 1, Quantity::kDisplacement, "mm"},
+  EXPECT_EQ(ErrorOf("time [s],x [mm],v [mm/s],F [N]\n0,1,2,3\n\n1,2,3\n"),
+            "rig.csv:4: ragged row: 3 fields, expected 4");
+  EXPECT_EQ(ErrorOf("0 1 2\n1 2 3 4\n", ByIndex({{"", 0, Quantity::kTime, "s"},
+                                                 {"", 1, Quantity::kDisplacement, "mm"},
                                                  {"", 2, Quantity::kForce, "N"}})),
             "rig.csv:2: ragged row: 4 fields, expected 3");
 }
@@ -318,19 +328,22 @@ TEST(MeasurementCsvErrors, HeaderProblems) {
   EXPECT_EQ(ErrorOf("time [s],x,F [N]\n0,1,2\n"),
             "rig.csv:1: column 2 'x' (displacement) has no unit; write it like 'x [m]' or give the unit in "
             "data.columns");
-  EXPECT_EQ(ErrorOf("time [s],x [mm],stroke [mm],F [N]\n0,1,1,2\n"),
-            "rig.csv:1: column 2 'x [mm]' and column 3 'stroke [mm]' are both displacement; map the one to use "
-            "in data.columns");
+  EXPECT_EQ(
+      ErrorOf("time [s],x [mm],stroke [mm],F [N]\n0,1,1,2\n"),
+      "rig.csv:1: column 2 'x [mm]' and column 3 'stroke [mm]' are both displacement; map the one to use "
+      "in data.columns");
 }
 
 TEST(MeasurementCsvErrors, MappingProblems) {
   const std::string headerless = "0 1 2\n1 2 3\n";
-  EXPECT_EQ(ErrorOf(headerless, ByIndex({{"", 0, Quantity::kTime, "s"}, {"", 3, Quantity::kDisplacement, "mm"},
+  EXPECT_EQ(ErrorOf(headerless, ByIndex({{"", 0, Quantity::kTime, "s"},
+                                         {"", 3, Quantity::kDisplacement, "mm"},
                                          {"", 2, Quantity::kForce, "N"}})),
             "rig.csv:1: data.columns: index 3 is out of range: rows have 3 fields (indices 0..2)");
-  EXPECT_EQ(ErrorOf(headerless, ByIndex({{"time", -1, Quantity::kTime, "s"}})),
-            "rig.csv:1: data.columns: column 'time' is mapped by name but the file has no header row; map it by "
-            "index");
+  EXPECT_EQ(
+      ErrorOf(headerless, ByIndex({{"time", -1, Quantity::kTime, "s"}})),
+      "rig.csv:1: data.columns: column 'time' is mapped by name but the file has no header row; map it by "
+      "index");
   EXPECT_EQ(ErrorOf(headerless, ByIndex({{"", -1, Quantity::kTime, "s"}})),
             "rig.csv:1: data.columns entry 1 has neither a name nor an index");
   EXPECT_EQ(ErrorOf(headerless, ByIndex({{"", 0, Quantity::kTime, ""}})),
@@ -338,13 +351,16 @@ TEST(MeasurementCsvErrors, MappingProblems) {
   const std::string header = "time [s],x [mm],F [N]\n0,1,2\n";
   EXPECT_EQ(ErrorOf(header, ByIndex({{"zeit", -1, Quantity::kTime, "s"}})),
             "rig.csv:1: data.columns: no header column named 'zeit' (header: time [s], x [mm], F [N])");
-  EXPECT_EQ(ErrorOf(header, ByIndex({{"time", -1, Quantity::kTime, ""}, {"x", -1, Quantity::kDisplacement, "m"},
+  EXPECT_EQ(ErrorOf(header, ByIndex({{"time", -1, Quantity::kTime, ""},
+                                     {"x", -1, Quantity::kDisplacement, "m"},
                                      {"F", -1, Quantity::kForce, ""}})),
             "rig.csv:1: column 2 'x [mm]': data.columns gives unit 'm' but the header says 'mm'");
-  EXPECT_EQ(ErrorOf("time [s],t [ms],x [mm],F [N]\n0,0,1,2\n",
-                    ByIndex({{"", 0, Quantity::kTime, ""}, {"", 1, Quantity::kTime, ""},
-                             {"", 2, Quantity::kDisplacement, ""}, {"", 3, Quantity::kForce, ""}})),
-            "rig.csv:1: column 1 'time [s]' and column 2 't [ms]' are both time; map the one to use in data.columns");
+  EXPECT_EQ(ErrorOf("time [s],t [ms],x [mm],F [N]\n0,0,1,2\n", ByIndex({{"", 0, Quantity::kTime, ""},
+                                                                        {"", 1, Quantity::kTime, ""},
+                                                                        {"", 2, Quantity::kDisplacement, ""},
+                                                                        {"", 3, Quantity::kForce, ""}})),
+            "rig.csv:1: column 1 'time [s]' and column 2 't [ms]' are both time; map the one to use in "
+            "data.columns");
 }
 
 TEST(MeasurementCsvErrors, ForceSignAndMissingFile) {
@@ -355,7 +371,8 @@ TEST(MeasurementCsvErrors, ForceSignAndMissingFile) {
     ReadMeasurementCsv("/nonexistent/rig.csv", {});
     FAIL() << "no error";
   } catch (const InputError& error) {
-    EXPECT_STREQ(error.what(), "/nonexistent/rig.csv: cannot open the measurement file (No such file or directory)");
+    EXPECT_STREQ(error.what(),
+                 "/nonexistent/rig.csv: cannot open the measurement file (No such file or directory)");
   }
 }
 
@@ -371,7 +388,8 @@ TEST(MeasurementCsvTables, QuantityNamesRoundTrip) {
     QuantityFromString("stroke");
     FAIL() << "no error";
   } catch (const InputError& error) {
-    EXPECT_STREQ(error.what(), "unknown quantity 'stroke' (known: time, displacement, force, velocity, pressure, ignore)");
+    EXPECT_STREQ(error.what(),
+                 "unknown quantity 'stroke' (known: time, displacement, force, velocity, pressure, ignore)");
   }
 }
 
@@ -397,10 +415,13 @@ TEST(MeasurementCsvTables, UnitScales) {
 const std::string kDataDir = std::string(PNEUSHIELD_SOURCE_DIR) + "/datasets/mr-damper";
 
 TEST(ExpandFileGlobs, SortedAndDeduplicated) {
-  const std::vector<std::string> files = ExpandFileGlobs({"2mm5Hz*.txt", "2mm5Hz0A.txt", "{5mm3Hz1A,2mm5Hz0A}.txt"}, kDataDir);
-  EXPECT_THAT(files, ElementsAre(kDataDir + "/2mm5Hz0A.txt", kDataDir + "/2mm5Hz1A.txt", kDataDir + "/5mm3Hz1A.txt"));
+  const std::vector<std::string> files =
+      ExpandFileGlobs({"2mm5Hz*.txt", "2mm5Hz0A.txt", "{5mm3Hz1A,2mm5Hz0A}.txt"}, kDataDir);
+  EXPECT_THAT(
+      files, ElementsAre(kDataDir + "/2mm5Hz0A.txt", kDataDir + "/2mm5Hz1A.txt", kDataDir + "/5mm3Hz1A.txt"));
   EXPECT_EQ(ExpandFileGlobs({"*.txt"}, kDataDir).size(), 12u);
-  EXPECT_EQ(ExpandFileGlobs({kDataDir + "/LICENSE"}, "/elsewhere").size(), 1u);  // absolute patterns ignore base_dir
+  EXPECT_EQ(ExpandFileGlobs({kDataDir + "/LICENSE"}, "/elsewhere").size(),
+            1u);  // absolute patterns ignore base_dir
 }
 
 TEST(ExpandFileGlobs, PatternMatchingNothingIsAnError) {
@@ -408,7 +429,8 @@ TEST(ExpandFileGlobs, PatternMatchingNothingIsAnError) {
     ExpandFileGlobs({"*.txt", "*.csv"}, kDataDir);
     FAIL() << "no error";
   } catch (const InputError& error) {
-    EXPECT_EQ(std::string(error.what()), "file pattern '*.csv' matches no file (relative to " + kDataDir + ")");
+    EXPECT_EQ(std::string(error.what()),
+              "file pattern '*.csv' matches no file (relative to " + kDataDir + ")");
   }
   // A directory is not a measurement file.
   EXPECT_THROW(ExpandFileGlobs({"mr-damper"}, std::string(PNEUSHIELD_SOURCE_DIR) + "/datasets"), InputError);

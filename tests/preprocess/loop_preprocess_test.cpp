@@ -53,7 +53,9 @@ struct SyntheticRecord {
   std::function<double(double t)> extra_displacement = [](double) { return 0.0; };
 
   double Omega() const { return 2.0 * M_PI * frequency_Hz; }
-  double ForceAmplitude() const { return amplitude_m * std::hypot(stiffness_N_per_m, damping_Ns_per_m * Omega()); }
+  double ForceAmplitude() const {
+    return amplitude_m * std::hypot(stiffness_N_per_m, damping_Ns_per_m * Omega());
+  }
   // Noise-free steady loop at stroke phase theta.
   double Force(double theta) const {
     return stiffness_N_per_m * amplitude_m * std::sin(theta) +
@@ -89,7 +91,8 @@ std::string PreprocessError(const Measurement& m, const PreprocessOptions& optio
 }
 
 double BinPhase(const PeriodicLoop& loop, std::size_t j) {
-  return loop.phase_of_first_sample_rad + 2.0 * M_PI * static_cast<double>(j) / static_cast<double>(loop.force.size());
+  return loop.phase_of_first_sample_rad +
+         2.0 * M_PI * static_cast<double>(j) / static_cast<double>(loop.force.size());
 }
 
 double MaxLoopForceError(const PreprocessedLoop& p, const SyntheticRecord& r) {
@@ -130,7 +133,8 @@ TEST_P(NoiseFreeLoop, RecoversStrokeMetricsAndLoop) {
   ExpectMetrics(p, r, kNoiseFreeMetricRelTolerance);
   EXPECT_LT(MaxLoopForceError(p, r), kNoiseFreeMetricRelTolerance * r.ForceAmplitude());
   for (std::size_t j = 0; j < p.loop.displacement.size(); ++j) {
-    EXPECT_NEAR(p.loop.displacement[j], r.Displacement(BinPhase(p.loop, j)), kStrokeRelTolerance * r.amplitude_m);
+    EXPECT_NEAR(p.loop.displacement[j], r.Displacement(BinPhase(p.loop, j)),
+                kStrokeRelTolerance * r.amplitude_m);
   }
   const int whole_cycles = static_cast<int>(std::floor(r.duration_s * r.frequency_Hz));
   EXPECT_EQ(p.cycles_total, whole_cycles);
@@ -169,9 +173,10 @@ TEST(Preprocess, PhaseResolutionDoesNotDependOnSampleRate) {
   const PreprocessedLoop a = PreprocessMeasurement(coarse.Make(), PreprocessOptions{});
   const PreprocessedLoop b = PreprocessMeasurement(fine.Make(), PreprocessOptions{});
   ASSERT_NEAR(a.loop.phase_of_first_sample_rad, b.loop.phase_of_first_sample_rad, 1e-6);
-  // 4-point cubic interpolation error for the 3rd harmonic at 36 samples per cycle: (3 * 2 pi/36)^4/24 * 150 N
-  // = 0.5 N; allow 1 N, 0.15 % of the force amplitude.
-  for (std::size_t j = 0; j < a.loop.force.size(); ++j) EXPECT_NEAR(a.loop.force[j], b.loop.force[j], 1.0) << j;
+  // 4-point cubic interpolation error for the 3rd harmonic at 36 samples per cycle: (3 * 2 pi/36)^4/24 * 150
+  // N = 0.5 N; allow 1 N, 0.15 % of the force amplitude.
+  for (std::size_t j = 0; j < a.loop.force.size(); ++j)
+    EXPECT_NEAR(a.loop.force[j], b.loop.force[j], 1.0) << j;
 }
 
 // ---- Noise ------------------------------------------------------------------------------------------
@@ -225,7 +230,8 @@ TEST(Preprocess, StartUpTransientCyclesAreDropped) {
   const auto mean_force_bias = [&](const PreprocessedLoop& loop) {
     double bias = 0.0;
     for (std::size_t j = 0; j < loop.loop.force.size(); ++j) {
-      bias += (loop.loop.force[j] - r.Force(BinPhase(loop.loop, j))) / static_cast<double>(loop.loop.force.size());
+      bias += (loop.loop.force[j] - r.Force(BinPhase(loop.loop, j))) /
+              static_cast<double>(loop.loop.force.size());
     }
     return bias;
   };
@@ -260,7 +266,8 @@ TEST(Preprocess, SteadyCycleToCycleScatterIsNotTakenForAStartUp) {
   SyntheticRecord r;
   r.duration_s = 11.0;
   std::vector<double> gain;
-  for (int k = 0; k < 20; ++k) gain.push_back(1.0 + 0.04 * (k % 2 == 0 ? 1.0 : -1.0) * (1.0 + 0.5 * std::sin(k)));
+  for (int k = 0; k < 20; ++k)
+    gain.push_back(1.0 + 0.04 * (k % 2 == 0 ? 1.0 : -1.0) * (1.0 + 0.5 * std::sin(k)));
   const double force_amplitude = r.ForceAmplitude();
   r.extra_force = [&](double t) {
     const auto cycle = static_cast<std::size_t>((t - r.start_time_s) * r.frequency_Hz);
@@ -285,9 +292,10 @@ TEST(Preprocess, TransientThatDoesNotSettleIsWarnedAbout) {
   const PreprocessedLoop p = PreprocessMeasurement(r.Make(), options);
   EXPECT_EQ(p.cycles_total, 8);
   EXPECT_EQ(p.cycles_dropped, 2);
-  EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the start-up transient did not settle: consecutive cycles "
-                                                    "still differ by "),
-                                         HasSubstr("; kept the last 6 cycles"))));
+  EXPECT_THAT(p.warnings,
+              Contains(AllOf(StartsWith("syn.csv: the start-up transient did not settle: consecutive cycles "
+                                        "still differ by "),
+                             HasSubstr("; kept the last 6 cycles"))));
 }
 
 TEST(Preprocess, LinearDriftIsRemovedAndWarnedAbout) {
@@ -301,7 +309,8 @@ TEST(Preprocess, LinearDriftIsRemovedAndWarnedAbout) {
   EXPECT_EQ(p.cycles_dropped, 0);
   const double used_duration = p.cycles_used / r.frequency_Hz;
   EXPECT_NEAR(p.force_drift_N, force_drift_rate * used_duration, 1e-3 * force_drift_rate * used_duration);
-  EXPECT_NEAR(p.displacement_drift_m, stroke_drift_rate * used_duration, 1e-3 * stroke_drift_rate * used_duration);
+  EXPECT_NEAR(p.displacement_drift_m, stroke_drift_rate * used_duration,
+              1e-3 * stroke_drift_rate * used_duration);
   EXPECT_NEAR(p.frequency_Hz, r.frequency_Hz, kStrokeRelTolerance * r.frequency_Hz);
   EXPECT_NEAR(p.amplitude_m, r.amplitude_m, kStrokeRelTolerance * r.amplitude_m);
   ExpectMetrics(p, r, kNoiseFreeMetricRelTolerance);
@@ -310,7 +319,8 @@ TEST(Preprocess, LinearDriftIsRemovedAndWarnedAbout) {
   const double t_used_mid = r.start_time_s + 0.5 * used_duration;
   const double force_at_used_mid = force_drift_rate * (t_used_mid - t_mid);
   for (std::size_t j = 0; j < p.loop.force.size(); ++j) {
-    EXPECT_NEAR(p.loop.force[j], r.Force(BinPhase(p.loop, j)) + force_at_used_mid, 1e-3 * r.ForceAmplitude()) << j;
+    EXPECT_NEAR(p.loop.force[j], r.Force(BinPhase(p.loop, j)) + force_at_used_mid, 1e-3 * r.ForceAmplitude())
+        << j;
   }
   EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the force drifts by "),
                                          HasSubstr("of the force amplitude"))));
@@ -334,8 +344,9 @@ TEST(Preprocess, ReversedLoopIsReportedNotFlipped) {
   EXPECT_LT(p.metrics.energy_per_cycle, 0.0);
   ExpectMetrics(p, r, kNoiseFreeMetricRelTolerance);  // negative K' and c_eq: not silently flipped
   ASSERT_EQ(p.warnings.size(), 1u);
-  EXPECT_THAT(p.warnings[0], AllOf(StartsWith("syn.csv: the loop runs the wrong way round (energy per cycle -"),
-                                   HasSubstr("set data.force_sign = -1")));
+  EXPECT_THAT(p.warnings[0],
+              AllOf(StartsWith("syn.csv: the loop runs the wrong way round (energy per cycle -"),
+                    HasSubstr("set data.force_sign = -1")));
 }
 
 TEST(Preprocess, ClippedForceIsWarnedAbout) {
@@ -354,12 +365,14 @@ TEST(Preprocess, ClippedForceIsWarnedAbout) {
 TEST(PreprocessErrors, TooFewCyclesSamplesOrNoDominantFrequency) {
   SyntheticRecord r;
   r.duration_s = 1.5 / r.frequency_Hz;
-  EXPECT_EQ(PreprocessError(r.Make()), "syn.csv: 1 whole cycle(s) of the stroke at 1.37 Hz, need at least 2 (min_cycles)");
+  EXPECT_EQ(PreprocessError(r.Make()),
+            "syn.csv: 1 whole cycle(s) of the stroke at 1.37 Hz, need at least 2 (min_cycles)");
 
   SyntheticRecord sparse;
   sparse.sample_rate_Hz = 20.0;
-  EXPECT_EQ(PreprocessError(sparse.Make()),
-            "syn.csv: 14.6 samples per cycle (1.37 Hz sampled at 20 Hz), need at least 16 (min_samples_per_cycle)");
+  EXPECT_EQ(
+      PreprocessError(sparse.Make()),
+      "syn.csv: 14.6 samples per cycle (1.37 Hz sampled at 20 Hz), need at least 16 (min_samples_per_cycle)");
 
   SyntheticRecord short_record;
   short_record.duration_s = 19.5 / short_record.sample_rate_Hz;
@@ -375,14 +388,18 @@ TEST(PreprocessErrors, TooFewCyclesSamplesOrNoDominantFrequency) {
                     HasSubstr("of its detrended variance, need 90.0%")));
 
   SyntheticRecord two_tones;
-  two_tones.extra_displacement = [&](double t) { return two_tones.amplitude_m * std::sin(2 * M_PI * 3.9 * t); };
-  EXPECT_THAT(PreprocessError(two_tones.Make()), StartsWith("syn.csv: no dominant frequency in the displacement"));
+  two_tones.extra_displacement = [&](double t) {
+    return two_tones.amplitude_m * std::sin(2 * M_PI * 3.9 * t);
+  };
+  EXPECT_THAT(PreprocessError(two_tones.Make()),
+              StartsWith("syn.csv: no dominant frequency in the displacement"));
 }
 
 TEST(PreprocessErrors, InvalidInputAndOptions) {
   Measurement m = SyntheticRecord{}.Make();
   m.force_N.pop_back();
-  EXPECT_EQ(PreprocessError(m), "syn.csv: time, displacement and force have different lengths (4151, 4151, 4150)");
+  EXPECT_EQ(PreprocessError(m),
+            "syn.csv: time, displacement and force have different lengths (4151, 4151, 4150)");
 
   std::string why;
   PreprocessOptions options;
@@ -390,7 +407,8 @@ TEST(PreprocessErrors, InvalidInputAndOptions) {
   options.phase_bins = 8;
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_EQ(why, "phase_bins must be in [16, 1048576], got 8");
-  EXPECT_EQ(PreprocessError(SyntheticRecord{}.Make(), options), "preprocess options: phase_bins must be in [16, 1048576], got 8");
+  EXPECT_EQ(PreprocessError(SyntheticRecord{}.Make(), options),
+            "preprocess options: phase_bins must be in [16, 1048576], got 8");
   options = {};
   options.transient_tolerance = 0.0;
   EXPECT_FALSE(options.IsValid(&why));
@@ -491,7 +509,8 @@ TEST(MrDamperData, StrokeIsMeasuredNotTakenFromTheFileName) {
   ASSERT_EQ(files.size(), 12u);
   for (const std::string& file : files) {
     SCOPED_TRACE(file);
-    const PreprocessedLoop p = PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(1.0)), PreprocessOptions{});
+    const PreprocessedLoop p =
+        PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(1.0)), PreprocessOptions{});
     const Nominal nominal = NominalFromName(file);
     // The brief: the real stroke reaches 78-98 % of the nominal one.
     EXPECT_GE(p.amplitude_m, 0.78 * nominal.amplitude_m);
@@ -528,17 +547,20 @@ TEST(MrDamperData, LoopDirectionFollowsTheForceSign) {
     EXPECT_FALSE(p.reversed);
     EXPECT_GT(p.metrics.energy_per_cycle, 0.0);
 
-    const PreprocessedLoop flipped = PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(-1.0)), PreprocessOptions{});
+    const PreprocessedLoop flipped =
+        PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(-1.0)), PreprocessOptions{});
     EXPECT_TRUE(flipped.reversed);
     EXPECT_THAT(flipped.warnings, Contains(HasSubstr("set data.force_sign = -1")));
-    EXPECT_NEAR(flipped.metrics.energy_per_cycle, -p.metrics.energy_per_cycle, 1e-9 * p.metrics.energy_per_cycle);
+    EXPECT_NEAR(flipped.metrics.energy_per_cycle, -p.metrics.energy_per_cycle,
+                1e-9 * p.metrics.energy_per_cycle);
   }
 }
 
 TEST(MrDamperData, EnergyEqualsFirstHarmonicWorkUpToStrokeDistortion) {
   for (const std::string& file : ExpandFileGlobs({"*.txt"}, kMrDamperDir)) {
     SCOPED_TRACE(file);
-    const PreprocessedLoop p = PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(1.0)), PreprocessOptions{});
+    const PreprocessedLoop p =
+        PreprocessMeasurement(ReadMeasurementCsv(file, MrDamperColumns(1.0)), PreprocessOptions{});
     const PeriodicLoop& loop = p.loop;
     const double energy = p.metrics.energy_per_cycle;
     const double first_harmonic_work = M_PI * loop.amplitude * p.metrics.first_harmonic_cos;
@@ -572,7 +594,8 @@ TEST(MrDamperData, StorageStiffnessAndLossAngleMatchDirectFourierProjection) {
     const Measurement m = ReadMeasurementCsv(kMrDamperDir + "/" + name, MrDamperColumns(1.0));
     const PreprocessedLoop p = PreprocessMeasurement(m, PreprocessOptions{});
     // The frequency agrees with the zero-crossing period; 0.2 % is 2-4 samples of timing over 3-11 cycles.
-    EXPECT_NEAR(p.frequency_Hz, ZeroCrossingFrequency(m, p.cycles_dropped / p.frequency_Hz), 0.002 * p.frequency_Hz);
+    EXPECT_NEAR(p.frequency_Hz, ZeroCrossingFrequency(m, p.cycles_dropped / p.frequency_Hz),
+                0.002 * p.frequency_Hz);
     // Same cycles as the preprocessing used, projected directly from the raw samples.
     const double t_a = m.time_s.front() + p.cycles_dropped / p.frequency_Hz;
     const Phasor direct = DirectFourierProjection(m, t_a, p.cycles_used, p.frequency_Hz);

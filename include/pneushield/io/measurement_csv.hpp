@@ -44,10 +44,12 @@ Measurement ParseMeasurementCsv(const std::string& text, const std::string& name
 // Expands shell globs (glob(3), with braces) relative to base_dir (ignored for absolute patterns);
 // directories are skipped. A pattern that matches no file is an InputError naming the pattern. The
 // result is sorted and de-duplicated.
-std::vector<std::string> ExpandFileGlobs(const std::vector<std::string>& patterns, const std::string& base_dir);
+std::vector<std::string> ExpandFileGlobs(const std::vector<std::string>& patterns,
+                                         const std::string& base_dir);
 
 // String <-> enum and unit tables (one table each, used by config parsing too); errors list valid values.
-Quantity QuantityFromString(const std::string& s);  // "time","displacement","force","velocity","pressure","ignore"
+Quantity QuantityFromString(
+    const std::string& s);  // "time","displacement","force","velocity","pressure","ignore"
 std::string QuantityName(Quantity q);
 // Case-sensitive (mPa is not MPa); aliases "µm"/"μm" (um), "KN" (kN), "sec" (s), "msec" (ms).
 // kIgnore accepts any unit (scale 1).

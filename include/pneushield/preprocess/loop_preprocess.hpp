@@ -18,12 +18,15 @@
 namespace pneushield {
 
 struct PreprocessOptions {
-  int phase_bins = 256;                  // samples of the averaged loop
-  double transient_tolerance = 0.02;     // relative cycle-to-cycle change above which a start-up cycle is dropped
-  double drift_warning_fraction = 0.05;  // drift over the record, relative to force amplitude, that triggers a warning
+  int phase_bins = 256;  // samples of the averaged loop
+  double transient_tolerance =
+      0.02;  // relative cycle-to-cycle change above which a start-up cycle is dropped
+  double drift_warning_fraction =
+      0.05;  // drift over the record, relative to force amplitude, that triggers a warning
   int min_cycles = 2;
   int min_samples_per_cycle = 16;
-  double min_explained_variance = 0.9;   // of the detrended stroke by the fitted sinusoid, else "no dominant frequency"
+  double min_explained_variance =
+      0.9;  // of the detrended stroke by the fitted sinusoid, else "no dominant frequency"
   bool IsValid(std::string* why) const;
 };
 
@@ -31,20 +34,21 @@ struct PreprocessedLoop {
   std::string source_file;
   // Stroke x = offset + X sin(2 pi f t + phase), t on the file's time axis; least squares with refined f.
   double frequency_Hz = 0.0, amplitude_m = 0.0, phase_rad = 0.0, offset_m = 0.0;
-  double sample_rate_Hz = 0.0;  // mean over the record
-  int cycles_total = 0;         // whole cycles in the record
-  int cycles_used = 0;          // whole cycles averaged into the loop
-  int cycles_dropped = 0;       // start-up transient cycles
+  double sample_rate_Hz = 0.0;      // mean over the record
+  int cycles_total = 0;             // whole cycles in the record
+  int cycles_used = 0;              // whole cycles averaged into the loop
+  int cycles_dropped = 0;           // start-up transient cycles
   double explained_variance = 0.0;  // fraction of the detrended stroke variance explained by the sinusoid
   double force_noise_N = 0.0;       // per-sample force noise sigma estimated from cycle-to-cycle scatter
-  std::vector<double> force_noise_per_bin_N;  // sigma of the averaged loop per phase bin (scatter / sqrt(cycles))
+  std::vector<double>
+      force_noise_per_bin_N;          // sigma of the averaged loop per phase bin (scatter / sqrt(cycles))
   double displacement_drift_m = 0.0;  // fitted linear drift over the used cycles (removed)
   double force_drift_N = 0.0;
   PeriodicLoop loop;  // averaged loop, uniform phase bins, phase_of_first_sample_rad set
   // Samples of each used cycle, drift removed, for plots.
   std::vector<std::vector<double>> raw_cycle_displacement_m, raw_cycle_force_N;
-  bool reversed = false;  // loop ran the wrong way (negative energy): force looks like a reaction
-  LoopMetrics metrics;    // ComputeLoopMetrics(loop)
+  bool reversed = false;              // loop ran the wrong way (negative energy): force looks like a reaction
+  LoopMetrics metrics;                // ComputeLoopMetrics(loop)
   std::vector<std::string> warnings;  // clipped peaks, large drift, reversed loop; human readable
 };
 
