@@ -4,8 +4,12 @@
 // about the same; the speed-up is bounded by the longest count left for the last thread).
 //
 //   build/benchmarks/design_bench --benchmark_counters_tabular=true
+// PNEUSHIELD_DESIGN_BENCH_CONFIG=FILE benchmarks another design experiment instead (its relative
+// paths still resolve against the repository).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -19,6 +23,12 @@ namespace {
 
 using namespace pneushield;
 
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 struct Prepared {
   DesignConfig design;
   DesignProblem problem;
@@ -27,7 +37,10 @@ struct Prepared {
 const Prepared& Experiment() {
   static const Prepared prepared = [] {
     const std::filesystem::path source(PNEUSHIELD_SOURCE_DIR);
-    const ExperimentConfig config = LoadExperiment(source / "experiments" / "design_replace_intercar_damper.json");
+    const char* other = std::getenv("PNEUSHIELD_DESIGN_BENCH_CONFIG");
+    const ExperimentConfig config =
+        LoadExperiment(other ? std::filesystem::path(other)
+                             : source / "experiments" / "design_replace_intercar_damper.json");
     Prepared p;
     p.design = ParseDesignConfig(config, source);  // repo-relative dataset paths
     p.design.study.min_subunit_count = 1;
@@ -54,10 +67,17 @@ void BM_DesignReplaceIntercarDamper(benchmark::State& state) {
   }
   const DesignEvaluator evaluator(p->problem);
   DesignSearchResult result;
+  double cpu_s = 0.0;
   for (auto _ : state) {
+    const double cpu0 = ProcessCpuSeconds();
     result = RunDesignSearch(evaluator, p->design.study, threads);
+    cpu_s += ProcessCpuSeconds() - cpu0;
     benchmark::DoNotOptimize(result.best);
   }
+  // Process CPU time over wall time: 1 per busy thread. On a loaded machine the wall-clock speed-up
+  // falls below this; the CPU time per evaluation stays comparable.
+  state.counters["cpu_s"] = cpu_s;
+  state.counters["cpu_per_wall"] = result.wall_time_s > 0.0 ? cpu_s / result.wall_time_s : 0.0;
   state.counters["threads"] = threads;
   state.counters["evaluations"] = static_cast<double>(result.evaluations);
   state.counters["failed"] = static_cast<double>(result.failed_evaluations);
@@ -65,8 +85,8 @@ void BM_DesignReplaceIntercarDamper(benchmark::State& state) {
     state.counters["best_count"] = result.by_count[static_cast<std::size_t>(result.best)].subunit_count;
     state.counters["objective"] = result.by_count[static_cast<std::size_t>(result.best)].objective();
   }
-  state.counters["ms_per_evaluation_cpu"] =
-      result.evaluations ? 1e3 * result.wall_time_s * threads / static_cast<double>(result.evaluations) : 0.0;
+  state.counters["cpu_ms_per_evaluation"] =
+      result.evaluations ? 1e3 * cpu_s / static_cast<double>(result.evaluations) : 0.0;
 }
 
 BENCHMARK(BM_DesignReplaceIntercarDamper)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();

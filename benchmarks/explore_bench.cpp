@@ -9,9 +9,11 @@
 // one iteration takes seconds, not minutes. Wall-clock times (UseRealTime); nothing is asserted.
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <memory>
-#include <unistd.h>
 
 #include "pneushield/explore/explore.hpp"
 #include "pneushield/explore/journal.hpp"
@@ -38,10 +40,19 @@ fs::path ScratchJournal() {
   return dir / "journal.csv";
 }
 
+// CPU time of the whole process (all threads), to tell a slow machine from poor scaling: on a loaded
+// machine points_per_s drops but cpu_ms_per_point stays.
+double ProcessCpuSeconds() {
+  timespec t{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void RunSample(benchmark::State& state, int threads, bool journal) {
   const ExplorePlan& plan = ShippedPlan();
   const fs::path path = ScratchJournal();
   long points = 0;
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     state.PauseTiming();
     fs::remove(path);  // a fresh journal each time (an existing one would resume: nothing to do)
@@ -54,7 +65,9 @@ void RunSample(benchmark::State& state, int threads, bool journal) {
     benchmark::DoNotOptimize(r.results.rows.data());
     points += r.evaluated;
   }
+  const double cpu_s = ProcessCpuSeconds() - cpu0;
   fs::remove_all(path.parent_path());
+  state.counters["cpu_ms_per_point"] = points ? 1e3 * cpu_s / static_cast<double>(points) : 0.0;
   state.counters["points_per_s"] = benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsRate);
   state.counters["sweep_points"] = static_cast<double>(plan.size());
 }

@@ -163,7 +163,7 @@ nlohmann::json DesignTarget::ToJson() const {
   nlohmann::json j;
   switch (source) {
     case TargetSource::kFiles:
-      j["files"] = files;
+      j["files"] = file_patterns;
       j["force_sign"] = force_sign;
       j["amplitude_tolerance"] = amplitude_tolerance;
       break;
@@ -208,16 +208,28 @@ DesignTarget ParseDesignTarget(const nlohmann::json& section, const std::string&
     t.amplitude_tolerance = r.Number("amplitude_tolerance", t.amplitude_tolerance);
     r.RequireRange("amplitude_tolerance", t.amplitude_tolerance, 0.0, 1.0, true, true);
     r.Finish({"files", "force_sign", "amplitude_tolerance"});
-    const std::string base = base_dir.empty() ? std::filesystem::current_path().string() : base_dir.string();
-    t.files = ExpandFileGlobs(patterns, base);
+    const std::filesystem::path base = base_dir.empty() ? std::filesystem::current_path() : base_dir;
+    t.file_patterns = patterns;
+    const std::string files_key = r.PathOf("files");
+    try {
+      t.files = ExpandFileGlobs(patterns, base.string());
+    } catch (const InputError& error) {
+      throw InputError(files_key + ": " + error.what());
+    }
     MeasurementReadOptions read;
     read.force_sign = t.force_sign;
     const PreprocessOptions preprocess;
     for (const std::string& file : t.files) {
-      const Measurement m = ReadMeasurementCsv(file, read);
-      const PreprocessedLoop loop = PreprocessMeasurement(m, preprocess);
+      PreprocessedLoop loop;
+      try {
+        loop = PreprocessMeasurement(ReadMeasurementCsv(file, read), preprocess);
+      } catch (const InputError& error) {
+        throw InputError(files_key + ": " + error.what());
+      }
       TargetPoint p;
-      p.source = file;
+      // Named relative to the base folder when inside it, so outputs do not depend on where the
+      // repository lives.
+      p.source = std::filesystem::path(file).lexically_proximate(base).string();
       p.frequency_Hz = loop.metrics.frequency_Hz;
       p.amplitude_m = loop.metrics.amplitude;
       p.k_storage_N_per_m = loop.metrics.k_storage;

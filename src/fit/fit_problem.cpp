@@ -183,6 +183,14 @@ bool ResidualOptions::IsValid(std::string* why) const {
     if (why) *why = "fit.central_step = " + FormatNumber(central_step) + ": must lie in (0, 0.1)";
     return false;
   }
+  if (max_steps_per_period < 100) {
+    if (why) *why = "fit.max_steps_per_period = " + std::to_string(max_steps_per_period) + ": must be >= 100";
+    return false;
+  }
+  if (max_fallback_periods < 0) {
+    if (why) *why = "fit.max_fallback_periods = " + std::to_string(max_fallback_periods) + ": must be >= 0";
+    return false;
+  }
   SolverOptions probe = solver;
   probe.samples_per_period = std::max(16, probe.samples_per_period - probe.samples_per_period % 4);
   return probe.IsValid(why);
@@ -258,7 +266,21 @@ struct ConditionEvaluator::Impl {
       scales.push_back(free[k].ValuePerFitted(values[k]));
     }
     *weight = built.force_weight;
-    r = SolvePeriodicSteadyStateWithSensitivity(*built.element, *stroke, solver, indices, scales, warm);
+    if (const auto* subunit = dynamic_cast<const Subunit*>(built.element.get())) {
+      // Fail fast where the stroke squeezes the bellow empty (the integrator would crawl towards it).
+      for (std::size_t j = 0; j < 4 * condition.size(); ++j) {
+        const double x = stroke->Position(stroke->Period() * static_cast<double>(j) / (4.0 * condition.size()));
+        if (!(subunit->MainVolume(x) > 0.0)) {
+          r.response.status = SolveStatus::kIntegrationFailed;
+          r.response.message = "the bellow volume vanishes at stroke " + FormatNumber(x) +
+                               " m (main_volume_m3 too small for the stroke)";
+          *message = r.response.message;
+          return r;
+        }
+      }
+    }
+    r = SolvePeriodicSteadyStateWithSensitivity(*built.element, *stroke, solver, indices, scales, warm,
+                                                options.max_steps_per_period, options.max_fallback_periods);
     if (!r.ok()) *message = r.response.message.empty() ? ToString(r.response.status) : r.response.message;
     return r;
   }

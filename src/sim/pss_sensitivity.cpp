@@ -27,8 +27,8 @@ MatrixXd Selection(const ForceElement& element) {
   return selection;
 }
 
-sim_internal::IntegratorSettings Settings(const SolverOptions& options, int parameter_count) {
-  sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, 500000};
+sim_internal::IntegratorSettings Settings(const SolverOptions& options, int parameter_count, long max_steps) {
+  sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, max_steps};
   // The sensitivities ride on the state's steps (no error control of their own): they are checked
   // against differences of whole solves in the tests, and the Newton/Gauss-Newton steps they feed
   // tolerate errors far larger than what this leaves.
@@ -40,7 +40,7 @@ sim_internal::IntegratorSettings Settings(const SolverOptions& options, int para
 class SensitivityShooter {
  public:
   SensitivityShooter(const ForceElement& element, const Stroke& stroke, const SolverOptions& options,
-                     const std::vector<int>& parameters, const std::vector<double>& scales)
+                     const std::vector<int>& parameters, const std::vector<double>& scales, long max_steps)
       : element_(element),
         stroke_(stroke),
         options_(options),
@@ -53,7 +53,7 @@ class SensitivityShooter {
         period_(stroke.Period()),
         x0_(stroke.Position(0.0)),
         selection_(Selection(element)),
-        integrator_(element, Settings(options, np_), ns_) {
+        integrator_(element, Settings(options, np_, max_steps), ns_) {
     if (np_ > 0) integrator_.SetParameterSources(m_, parameters_, scales_);
     const int samples = options.samples_per_period;
     times_.resize(static_cast<std::size_t>(samples));
@@ -224,7 +224,9 @@ PeriodicSensitivityResponse SolvePeriodicSteadyStateWithSensitivity(const ForceE
                                                                     const SolverOptions& options,
                                                                     const std::vector<int>& parameter_indices,
                                                                     const std::vector<double>& parameter_scales,
-                                                                    const std::vector<double>* warm_start) {
+                                                                    const std::vector<double>* warm_start,
+                                                                    long max_steps_per_period,
+                                                                    int max_fallback_periods) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   PNEUSHIELD_CHECK(stroke.Period() > 0.0) << "periodic steady state needs a periodic stroke";
@@ -249,15 +251,21 @@ PeriodicSensitivityResponse SolvePeriodicSteadyStateWithSensitivity(const ForceE
     element.ShootingFromState(equilibrium.data(), z.data());
   }
   const std::vector<double> z_start = z;
-  SensitivityShooter shooter(element, stroke, options, parameter_indices, scales);
+  PNEUSHIELD_CHECK(max_steps_per_period > 0 && max_fallback_periods >= 0) << "step and period budgets";
+  SensitivityShooter shooter(element, stroke, options, parameter_indices, scales, max_steps_per_period);
   const int budget = std::max(1, std::min(options.max_periods, 12));
   if (shooter.Newton(&z, budget, &out)) return out;
 
   // Newton did not settle: the plain solver (with its cycling fallback) finds the orbit, then one
   // sensitivity-augmented Newton period from there gives the loop and its derivatives.
   const int used = out.response.periods_integrated;
+  if (max_fallback_periods == 0 || options.max_periods <= used) {
+    out.response.status = SolveStatus::kNotConverged;
+    out.force_jacobian.clear();
+    return out;
+  }
   SolverOptions fallback_options = options;
-  fallback_options.max_periods = std::max(1, options.max_periods - used);
+  fallback_options.max_periods = std::max(1, std::min(options.max_periods - used, max_fallback_periods));
   PeriodicResponse fallback = SolvePeriodicSteadyState(element, stroke, fallback_options, &z_start);
   out.response.periods_integrated += fallback.periods_integrated;
   out.response.integrator_steps += fallback.integrator_steps;

@@ -36,7 +36,7 @@ std::string ToString(TargetSource source);  // "files", "maxwell", "table"
 // One target point before grouping: a measured file (files target, amplitude and frequency measured
 // from the signal) or a table row (amplitude_m == 0 when the row gives none: every amplitude).
 struct TargetPoint {
-  std::string source;  // file name or "<path>.table[i]"
+  std::string source;  // file (relative to the base folder when inside it) or "<path>.table[i]"
   double frequency_Hz = 0.0, amplitude_m = 0.0, k_storage_N_per_m = 0.0, c_eq_Ns_per_m = 0.0;
 };
 
@@ -45,7 +45,8 @@ struct DesignTarget {
   std::string path;  // key path of the section, for messages ("design.target")
   double amplitude_tolerance = 0.15;
   // files
-  std::vector<std::string> files;  // expanded, sorted
+  std::vector<std::string> file_patterns;  // as given (ToJson writes these)
+  std::vector<std::string> files;          // expanded, sorted, absolute (read, hashed into provenance)
   double force_sign = 1.0;
   // files and table: one point per file / row, in file / row order
   std::vector<TargetPoint> points;

@@ -98,6 +98,11 @@ struct ResidualOptions {
   bool fit_force_offset = true;
   SolverOptions solver;           // samples_per_period is replaced by a multiple of the phase points
   double central_step = 1e-4;     // central-difference step in fitted coordinates
+  // Budgets of one simulation inside a fit: an optimiser probing a failing region (a bellow squeezed
+  // empty, a near-vacuum charge) must fail fast, not crawl. A period normally takes a few hundred
+  // integrator steps.
+  long max_steps_per_period = 20000;
+  int max_fallback_periods = 100;  // cycling after a failed shooting Newton
   bool IsValid(std::string* why) const;
 };
 

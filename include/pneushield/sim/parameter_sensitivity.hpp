@@ -32,10 +32,14 @@ struct PeriodicSensitivityResponse {
 // the state's (e.g. scale = |p| for relative sensitivities). With no parameters this is a periodic
 // steady-state solve by Newton on the shooting map (falling back to SolvePeriodicSteadyState, with
 // its cycling, when Newton does not settle). Numerical failure is a status, never an exception.
+// max_steps_per_period: integrator steps after which a period is abandoned as leaving the model's
+// domain (a period normally takes a few hundred); max_fallback_periods caps the fallback solve.
 PeriodicSensitivityResponse SolvePeriodicSteadyStateWithSensitivity(const ForceElement& element, const Stroke& stroke,
                                                                     const SolverOptions& options,
                                                                     const std::vector<int>& parameter_indices,
                                                                     const std::vector<double>& parameter_scales = {},
-                                                                    const std::vector<double>* warm_start = nullptr);
+                                                                    const std::vector<double>* warm_start = nullptr,
+                                                                    long max_steps_per_period = 50000,
+                                                                    int max_fallback_periods = 400);
 
 }  // namespace pneushield
