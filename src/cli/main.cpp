@@ -53,6 +53,24 @@ RunContext MakeContext(const std::string& command, const CommonOptions& o, const
   return context;
 }
 
+// Module sections (data, fit, design, explore, simulate) are validated when their job starts; their
+// errors name the config file like the common sections' errors do.
+int RunWithConfigErrors(const pneushield::ExperimentConfig& config, const RunContext& context) {
+  try {
+    return pneushield::RunExperiment(config, context);
+  } catch (const pneushield::InputError& error) {
+    const std::string message = error.what();
+    for (const char* section : {"data", "fit", "design", "explore", "simulate", "output", "excitation"}) {
+      const std::string prefix = section;
+      if (!config.source.empty() && message.rfind(prefix, 0) == 0 && message.size() > prefix.size() &&
+          (message[prefix.size()] == '.' || message[prefix.size()] == ':' || message[prefix.size()] == ' ' ||
+           message[prefix.size()] == '['))
+        throw pneushield::InputError(config.source.string() + ": " + message);
+    }
+    throw;
+  }
+}
+
 pneushield::ExperimentConfig Load(const CommonOptions& o, const std::string& forced_kind) {
   std::vector<std::string> sets = o.sets;
   if (!forced_kind.empty()) {
@@ -150,20 +168,20 @@ int Main(int argc, char** argv) {
     if (!command->parsed()) continue;
     if (command->get_name() == "simulate" && measurement_csv) o->sets.push_back("simulate.measurement.enabled=true");
     const auto config = Load(*o, command->get_name());
-    return pneushield::RunExperiment(config, MakeContext(command->get_name(), *o, args, DefaultOut(*o, &config)));
+    return RunWithConfigErrors(config, MakeContext(command->get_name(), *o, args, DefaultOut(*o, &config)));
   }
   if (loops->parsed()) {
     if (!loops_options->config.empty()) {
       if (!loop_files.empty()) throw pneushield::InputError("loops: give either --config or CSV files, not both");
       const auto config = Load(*loops_options, "loops");
-      return pneushield::RunExperiment(config, MakeContext("loops", *loops_options, args, DefaultOut(*loops_options, &config)));
+      return RunWithConfigErrors(config, MakeContext("loops", *loops_options, args, DefaultOut(*loops_options, &config)));
     }
     if (loop_files.empty()) throw pneushield::InputError("loops: give measurement CSV files or --config FILE");
     if (loops_options->out.empty()) throw pneushield::InputError("loops: --out DIR is required with CSV files");
     nlohmann::json raw = {{"kind", "loops"}, {"data", {{"files", loop_files}}}};
     for (const auto& assignment : loops_options->sets) pneushield::ApplyOverride(&raw, assignment);
     const auto config = pneushield::ParseExperiment(raw);
-    return pneushield::RunExperiment(config, MakeContext("loops", *loops_options, args, loops_options->out));
+    return RunWithConfigErrors(config, MakeContext("loops", *loops_options, args, loops_options->out));
   }
   if (run->parsed() || validate->parsed()) {
     CommonOptions* o = run->parsed() ? run_options : validate_options;
@@ -183,7 +201,7 @@ int Main(int argc, char** argv) {
       std::cout << ")\n";
       return 0;
     }
-    return pneushield::RunExperiment(config, MakeContext("run", *o, args, DefaultOut(*o, &config)));
+    return RunWithConfigErrors(config, MakeContext("run", *o, args, DefaultOut(*o, &config)));
   }
   if (merge->parsed()) {
     std::vector<std::filesystem::path> dirs(shard_dirs.begin(), shard_dirs.end());
