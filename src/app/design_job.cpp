@@ -232,9 +232,15 @@ int RunDesignJob(const ExperimentConfig& config, const RunContext& context) {
   target_json["points"] = points;
   if (design.target.source == TargetSource::kFiles) {
     nlohmann::json measured = nlohmann::json::array();
-    for (const TargetPoint& p : design.target.points)
+    for (const TargetPoint& p : design.target.points) {
+      // The design amplitude this file counts for (within amplitude_tolerance), or null.
+      nlohmann::json used_for;
+      for (double a : design.amplitudes_m)
+        if (used_for.is_null() && std::abs(p.amplitude_m - a) <= design.target.amplitude_tolerance * a) used_for = a;
       measured.push_back({{"file", p.source}, {"frequency_Hz", p.frequency_Hz}, {"amplitude_m", p.amplitude_m},
-                          {"k_storage_N_per_m", p.k_storage_N_per_m}, {"c_eq_Ns_per_m", p.c_eq_Ns_per_m}});
+                          {"k_storage_N_per_m", p.k_storage_N_per_m}, {"c_eq_Ns_per_m", p.c_eq_Ns_per_m},
+                          {"used_for_amplitude_m", used_for}});
+    }
     target_json["measurements"] = measured;
   }
 

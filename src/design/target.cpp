@@ -229,7 +229,8 @@ DesignTarget ParseDesignTarget(const nlohmann::json& section, const std::string&
       TargetPoint p;
       // Named relative to the base folder when inside it, so outputs do not depend on where the
       // repository lives.
-      p.source = std::filesystem::path(file).lexically_proximate(base).string();
+      const std::filesystem::path relative = std::filesystem::path(file).lexically_relative(base);
+      p.source = relative.empty() || *relative.begin() == ".." ? file : relative.string();
       p.frequency_Hz = loop.metrics.frequency_Hz;
       p.amplitude_m = loop.metrics.amplitude;
       p.k_storage_N_per_m = loop.metrics.k_storage;

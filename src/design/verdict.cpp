@@ -136,12 +136,20 @@ DesignVerdict AssessDesign(const DesignSearchResult& result, const DesignStudy& 
     if (best.subunit_count != v.smallest_count_meeting_target)
       v.statement += " The lowest objective (" + Short(best.objective()) + ") is reached by " +
                      DescribeDesign(best, study) + ".";
+    // The counts that fall short: the smallest searched, and the one just below the answer.
+    std::vector<const CountDesign*> short_of;
     const CountDesign& first = result.by_count.front();
-    if (first.subunit_count < v.smallest_count_meeting_target && !first.evaluation.failed)
-      v.statement += " With " + std::to_string(first.subunit_count) + (first.subunit_count == 1 ? " subunit" : " subunits") +
+    if (first.subunit_count < v.smallest_count_meeting_target) short_of.push_back(&first);
+    for (const CountDesign& d : result.by_count)
+      if (d.subunit_count == v.smallest_count_meeting_target - 1 && d.subunit_count != first.subunit_count)
+        short_of.push_back(&d);
+    for (const CountDesign* d : short_of) {
+      if (d->evaluation.failed) continue;
+      v.statement += " With " + std::to_string(d->subunit_count) + (d->subunit_count == 1 ? " subunit" : " subunits") +
                      " the best design falls short (worst K' error " +
-                     Percent(first.evaluation.worst_stiffness_relative_error) + ", C_eq " +
-                     Percent(first.evaluation.worst_damping_relative_error) + ").";
+                     Percent(d->evaluation.worst_stiffness_relative_error) + ", C_eq " +
+                     Percent(d->evaluation.worst_damping_relative_error) + ").";
+    }
     return v;
   }
 

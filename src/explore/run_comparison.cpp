@@ -39,6 +39,10 @@ std::string Short(const nlohmann::json& value) {
   return text;
 }
 
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 std::string Child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
 void CompareJsonInto(const nlohmann::json& a, const nlohmann::json& b, const RunComparisonOptions& options,
@@ -51,6 +55,9 @@ void CompareJsonInto(const nlohmann::json& a, const nlohmann::json& b, const Run
     for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
     for (const auto& key : keys) {
       if (std::find(options.skipped_keys.begin(), options.skipped_keys.end(), key) != options.skipped_keys.end()) continue;
+      if (std::any_of(options.skipped_key_suffixes.begin(), options.skipped_key_suffixes.end(),
+                      [&](const std::string& suffix) { return EndsWith(key, suffix); }))
+        continue;
       if (!a.contains(key)) out->push_back(Child(path, key) + ": only in the reproduction");
       else if (!b.contains(key)) out->push_back(Child(path, key) + ": missing in the reproduction");
       else CompareJsonInto(a[key], b[key], options, Child(path, key), replacements, out);
@@ -101,10 +108,6 @@ std::vector<std::string> ListFiles(const fs::path& dir) {
   }
   std::sort(files.begin(), files.end());
   return files;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace

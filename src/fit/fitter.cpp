@@ -1,6 +1,7 @@
 #include "pneushield/fit/fitter.hpp"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 #include <gsl/gsl_cdf.h>
 
 #include <algorithm>
@@ -313,6 +314,7 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
   // Degrees of freedom: independent points less the parameters and the per-condition offsets.
   const double offsets = options.residuals.fit_force_offset ? static_cast<double>(simulated.size()) : 0.0;
   const double dof = effective - static_cast<double>(np) - offsets;
+  result->degrees_of_freedom = dof;
   result->residual_variance = dof > 0.0 ? 2.0 * cost / dof : kNaN;
   if (!failed.empty())
     result->warnings.push_back("the fitted model could not be simulated at " + std::to_string(failed.size()) +
@@ -526,6 +528,10 @@ std::vector<std::vector<double>> MultistartPoints(const std::vector<FreeParamete
 
 FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>& free,
                         const std::vector<FitCondition>& conditions, const FitOptions& options) {
+  // Ceres reports through glog ("Terminating: Residual and Jacobian evaluation failed"); the fit
+  // reports the same in its result, so keep Ceres quiet below FATAL.
+  static std::once_flag quiet_ceres;
+  std::call_once(quiet_ceres, [] { FLAGS_minloglevel = std::max(FLAGS_minloglevel, google::GLOG_FATAL); });
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   ValidateFreeParameters(model, free);
@@ -539,6 +545,7 @@ FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>&
   std::vector<StartOutcome> outcomes(starts.size());
   ParallelFor(static_cast<int>(starts.size()), options.threads, [&](int i) {
     outcomes[static_cast<std::size_t>(i)] = RunStart(i, model, free, conditions, options, starts[static_cast<std::size_t>(i)]);
+    if (options.on_start_finished) options.on_start_finished(i);
   });
   double lowest = kInf, highest = -kInf;
   for (StartOutcome& o : outcomes) {

@@ -12,6 +12,9 @@
 #include <sstream>
 #include <string>
 
+#include "pneushield/design/design_search.hpp"
+#include "pneushield/design/objective.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -116,7 +119,7 @@ TEST(DesignJob, InvalidConfigsFailWithTheExactMessageAndExitOne) {
     const fs::path file = Write(dir.path(), config);
     const CliRun r = RunCli(dir.path(), "design --config design.json --out out");
     EXPECT_EQ(r.exit_code, 1) << c.key;
-    EXPECT_EQ(r.err, "error: " + c.message + "\n") << c.key;
+    EXPECT_EQ(r.err, "error: design.json: " + c.message + "\n") << c.key;  // the CLI names the config file
     EXPECT_FALSE(fs::exists(dir.path() / "out")) << c.key;
   }
 }
@@ -146,6 +149,20 @@ TEST(DesignJob, WritesEveryOutputAndIsBitIdenticalAcrossThreadCounts) {
     EXPECT_GT(c["evaluations"].get<int>(), 0);
   }
   EXPECT_EQ(d["target"]["points"].size(), 3u);
+  // design.json's objective equals a fresh evaluation of its best design against its target points
+  // (JSON numbers round-trip exactly).
+  pneushield::DesignProblem problem;
+  problem.amplitudes_m = {0.001};
+  for (const auto& p : d["target"]["points"]) {
+    problem.frequencies_Hz.push_back(p["frequency_Hz"].get<double>());
+    problem.target_k_storage_N_per_m.push_back(p["k_storage_N_per_m"].get<double>());
+    problem.target_c_eq_Ns_per_m.push_back(p["c_eq_Ns_per_m"].get<double>());
+  }
+  pneushield::WindshieldParams params;
+  params.subunit_count = d["best"]["subunit_count"].get<int>();
+  params.subunit.orifice_diameter_m = d["best"]["variables"]["orifice_diameter_m"].get<double>();
+  params.subunit.aux_volume_m3 = d["best"]["variables"]["aux_volume_m3"].get<double>();
+  EXPECT_EQ(pneushield::DesignEvaluator(problem).Evaluate(params).objective, d["best"]["objective"].get<double>());
   EXPECT_TRUE(d["statement"].is_string());
   // The resolved config re-runs to the same design.
   const CliRun again = RunCli(dir.path(), "design --config one/config.resolved.json --out again");

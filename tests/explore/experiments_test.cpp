@@ -46,7 +46,12 @@ const std::map<std::string, Reducer>& Reducers() {
       {"simulate", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
       {"loops", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
       {"fit", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
-      {"design", [](const nlohmann::json&) -> std::vector<std::string> { return {}; }},
+      {"design",
+       [](const nlohmann::json&) -> std::vector<std::string> {
+         // Two subunit counts and a short search: the same enumeration, search and report.
+         return {"design.subunit_count=[5,6]", "design.algorithm.global_evaluations=12",
+                 "design.algorithm.local_evaluations=15", "solver.samples_per_period=512"};
+       }},
   };
   return reducers;
 }

@@ -44,10 +44,11 @@ TEST(CompareTables, EveryDifferingCellIsNamedByRowIndexAndColumn) {
 
 TEST(CompareJson, SkipsExecutionFactsAndComparesTheRestExactly) {
   const nlohmann::json a = {{"best", {{"index", 3}, {"c_eq", 1.25}}}, {"execution", {{"seconds", 1.0}}},
-                            {"wall_time_s", 2.0}, {"list", {1, 2}}};
+                            {"wall_time_s", 2.0}, {"search_wall_time_s", 3.0}, {"list", {1, 2}}};
   nlohmann::json b = a;
   b["execution"]["seconds"] = 7.0;
   b["wall_time_s"] = 9.0;
+  b["search_wall_time_s"] = 4.0;
   RunComparisonOptions options;
   EXPECT_TRUE(CompareJson(a, b, options).empty());
   b["best"]["c_eq"] = 1.2500000000000002;

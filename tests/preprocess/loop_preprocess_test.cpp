@@ -276,7 +276,7 @@ TEST(Preprocess, SteadyCycleToCycleScatterIsNotTakenForAStartUp) {
   const PreprocessedLoop p = PreprocessMeasurement(r.Make(), PreprocessOptions{});
   EXPECT_EQ(p.cycles_dropped, 0);
   EXPECT_THAT(p.warnings, Contains(AllOf(StartsWith("syn.csv: the force scatters by "),
-                                         HasSubstr("more than transient_tolerance 2.0%"))));
+                                         HasSubstr("more than transient_tolerance 0.5%"))));
 }
 
 TEST(Preprocess, TransientThatDoesNotSettleIsWarnedAbout) {

@@ -4,13 +4,15 @@
 //   variables        {"<name>": [lo, hi], ...}  continuous design variables, 0 < lo < hi, from
 //                    orifice_diameter_m, main_volume_m3, aux_volume_m3, effective_area_m2,
 //                    charge_gauge_pressure_Pa; every other parameter from windshield.subunit, or from
-//                    the fit.json named by base_fit
-//   subunit_count    [min, max] (or one integer), enumerated exactly            [[1, 1]]
+//                    the fit.json named by base_fit. Outputs list the variables in name order
+//                    (JSON objects are unordered).
+//   subunit_count    [min, max] (or one integer), enumerated exactly  [windshield.subunit_count]
 //   target           {"files": [...]} | {"maxwell": {...}} | {"table": [...]} (design/target.hpp)
 //   amplitudes_m     stroke amplitudes of the target                             [[0.001]]
 //   band_Hz          [lo, hi]                                                    [[0.5, 3.0]]
 //   frequency_points log-spaced band points                                      [8]
 //   objective        "relative_least_squares" | "minimax"                        ["relative_least_squares"]
+//                    (minimax is non-smooth: polish it with LN_SBPLX or LN_NELDERMEAD, not LN_BOBYQA)
 //   weights          {"stiffness": w_K, "damping": w_C}                          [{1, 1}]
 //   constraints      {"max_total_volume_m3", "min_pressure_ratio", "max_pressure_swing_Pa"} [off]
 //   target_tolerance the target counts as met when the worst relative K' and C_eq errors over

@@ -4,7 +4,7 @@
 // re-read bit for bit; NaN equals NaN), and every JSON output leaf by leaf, numbers within
 // json_relative_tolerance (0 by default: the runs are deterministic). Execution facts that differ
 // from run to run by nature are skipped: the keys in skipped_keys at any depth (timings, host,
-// thread count) and the files in skipped_files (provenance, the explore journal whose line order
+// thread count) and keys with a suffix in skipped_key_suffixes ("search_wall_time_s") and the files in skipped_files (provenance, the explore journal whose line order
 // follows the thread schedule, the comparison's own report). Strings equal up to the folder name
 // (a path that mentions the run's own folder) compare equal. Other files (SVG plots) are listed as
 // not compared.
@@ -23,6 +23,8 @@ struct RunComparisonOptions {
   std::vector<std::string> skipped_keys = {"execution", "timing",   "wall_time_s", "duration_s",
                                            "elapsed_s", "started",  "finished",    "host",
                                            "seconds",   "rate_per_s", "points_per_second", "threads"};
+  // Keys ending like these are skipped too (e.g. "search_wall_time_s").
+  std::vector<std::string> skipped_key_suffixes = {"wall_time_s", "cpu_time_s", "elapsed_s", "duration_s"};
   std::vector<std::string> skipped_files = {"provenance.json", "journal.csv", "reproduce.json"};
   double json_relative_tolerance = 0.0;
   std::size_t max_differences_per_file = 20;  // further differences are counted, not listed

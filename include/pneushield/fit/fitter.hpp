@@ -37,6 +37,7 @@ struct FitOptions {
   int threads = 1;                 // starts run in parallel; results do not depend on it
   // Called from the solving thread after each Ceres iteration (start index, iteration, cost).
   std::function<void(int, int, double)> on_iteration;
+  std::function<void(int)> on_start_finished;  // from the solving thread, with the start index
   bool IsValid(std::string* why) const;
 };
 
@@ -85,7 +86,8 @@ struct FitResult {
   double cost = 0.0;            // 0.5 * sum of squared weighted residuals at the estimate
   double rms_residual_N = 0.0;  // over all phase points
   double residual_variance = 0.0;  // 2*cost/(effective points - parameters): scales the covariance
-  double effective_points = 0.0;
+  double effective_points = 0.0;    // independent residuals (fewer than residual_count when oversampled)
+  double degrees_of_freedom = 0.0;  // effective points - parameters - per-condition offsets
   std::size_t residual_count = 0;
   std::vector<ParameterEstimate> parameters;
   bool covariance_available = false;

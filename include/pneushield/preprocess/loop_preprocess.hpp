@@ -19,14 +19,13 @@ namespace pneushield {
 
 struct PreprocessOptions {
   int phase_bins = 256;  // samples of the averaged loop
-  double transient_tolerance =
-      0.02;  // relative cycle-to-cycle change above which a start-up cycle is dropped
-  double drift_warning_fraction =
-      0.05;  // drift over the record, relative to force amplitude, that triggers a warning
+  // Relative cycle-to-cycle change above which a start-up cycle is dropped.
+  double transient_tolerance = 0.005;  // cycle-to-cycle change of the first harmonic, relative to its size, above which a start-up cycle is dropped
+  double drift_warning_fraction = 0.05;
   int min_cycles = 2;
   int min_samples_per_cycle = 16;
-  double min_explained_variance =
-      0.9;  // of the detrended stroke by the fitted sinusoid, else "no dominant frequency"
+  // Of the detrended stroke variance, by the fitted sinusoid; below it: "no dominant frequency".
+  double min_explained_variance = 0.9;
   bool IsValid(std::string* why) const;
 };
 
@@ -40,8 +39,8 @@ struct PreprocessedLoop {
   int cycles_dropped = 0;           // start-up transient cycles
   double explained_variance = 0.0;  // fraction of the detrended stroke variance explained by the sinusoid
   double force_noise_N = 0.0;       // per-sample force noise sigma estimated from cycle-to-cycle scatter
-  std::vector<double>
-      force_noise_per_bin_N;          // sigma of the averaged loop per phase bin (scatter / sqrt(cycles))
+  // Sigma of the averaged loop per phase bin (scatter / sqrt(cycles)).
+  std::vector<double> force_noise_per_bin_N;
   double displacement_drift_m = 0.0;  // fitted linear drift over the used cycles (removed)
   double force_drift_N = 0.0;
   PeriodicLoop loop;  // averaged loop, uniform phase bins, phase_of_first_sample_rad set
