@@ -192,6 +192,11 @@ int Main(int argc, char** argv) {
     if (o->config.empty()) throw pneushield::InputError(std::string(run->parsed() ? "run" : "validate") + ": no experiment config given");
     const auto config = Load(*o, "");
     if (validate->parsed()) {
+      try {
+        pneushield::ValidateExperiment(config);
+      } catch (const pneushield::InputError& error) {
+        throw pneushield::InputError(config.source.string() + ": " + error.what());
+      }
       std::cout << o->config << ": valid " << config.kind << " experiment";
       if (!config.name.empty()) std::cout << " '" << config.name << "'";
       std::cout << " (" << pneushield::ToString(config.model) << " model";

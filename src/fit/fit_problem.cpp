@@ -319,27 +319,51 @@ struct ConditionEvaluator::Impl {
     for (std::size_t j = 0; j < column->size(); ++j) (*column)[j] = ((*column)[j] - c) / condition.sigma_N[j];
   }
 
-  ResidualEvaluation Evaluate(const std::vector<double>& values, bool with_jacobian) {
-    PNEUSHIELD_CHECK(values.size() == free.size()) << values.size() << " values for " << free.size() << " parameters";
-    ResidualEvaluation out;
+  // The last evaluated point: its residuals, loop and (sensitivity mode) Jacobian columns. Ceres
+  // evaluates a candidate's cost first and, once it accepts the step, the Jacobian at the very same
+  // point; the sensitivities are computed with the candidate (one augmented solve), so the accepted
+  // step costs nothing more, and central differences reuse the base solve.
+  struct Point {
+    bool valid = false;
+    std::vector<double> values;
+    ResidualEvaluation evaluation;  // ok, residuals, model force, metrics; jacobian = analytic columns only
+    bool has_analytic = false;
+    std::vector<double> shooting_state;
+  };
+  Point last;
+
+  std::vector<std::size_t> AnalyticColumns() const {
+    std::vector<std::size_t> columns;
+    if (options.jacobian == FitJacobian::kSensitivity)
+      for (std::size_t k = 0; k < free.size(); ++k)
+        if (analytic_index[k] >= 0) columns.push_back(k);
+    return columns;
+  }
+
+  // Solves the base point; analytic columns when requested. Fills `point`.
+  bool SolveBase(const std::vector<double>& values, bool analytic, Point* point, ResidualEvaluation* counts) {
     const std::size_t np = free.size();
     const std::size_t points = condition.size();
-    std::vector<std::size_t> analytic, central;
-    if (with_jacobian) {
-      for (std::size_t k = 0; k < np; ++k) {
-        if (options.jacobian == FitJacobian::kSensitivity && analytic_index[k] >= 0) analytic.push_back(k);
-        else central.push_back(k);
-      }
-    }
+    const std::vector<std::size_t> columns = analytic ? AnalyticColumns() : std::vector<std::size_t>{};
+    point->valid = false;
+    point->values = values;
+    ResidualEvaluation& e = point->evaluation;
+    e = ResidualEvaluation();
     double weight = 1.0;
     const PeriodicSensitivityResponse base =
-        Solve(values, analytic, warm_start.empty() ? nullptr : &warm_start, &weight, &out.message);
-    ++out.simulations;
-    out.periods_integrated += base.response.periods_integrated;
-    if (!base.ok()) return out;
+        Solve(values, columns, warm_start.empty() ? nullptr : &warm_start, &weight, &e.message);
+    ++counts->simulations;
+    counts->periods_integrated += base.response.periods_integrated;
+    if (!base.ok()) return false;
     warm_start = base.response.shooting_state;
-    out.residuals = Residuals(base.response, weight, &out.model_force_N, &out.force_offset_N);
-    out.min_pressure_ratio = base.response.min_pressure_ratio;
+    point->shooting_state = base.response.shooting_state;
+    e.residuals = Residuals(base.response, weight, &e.model_force_N, &e.force_offset_N);
+    e.min_pressure_ratio = base.response.min_pressure_ratio;
+    for (double r : e.residuals)
+      if (!std::isfinite(r)) {
+        e.message = "model force is not finite";
+        return false;
+      }
     if (options.excitation == FitExcitation::kSinusoid) {
       PeriodicLoop loop;
       loop.frequency_Hz = condition.frequency_Hz;
@@ -348,69 +372,120 @@ struct ConditionEvaluator::Impl {
       loop.displacement = base.response.displacement;
       loop.force = base.response.force;
       for (double& f : loop.force) f *= weight;
-      out.model_metrics = ComputeLoopMetrics(loop);
+      e.model_metrics = ComputeLoopMetrics(loop);
     }
-    for (double r : out.residuals)
-      if (!std::isfinite(r)) {
-        out.message = "model force is not finite";
-        return out;
-      }
-    if (with_jacobian) {
-      out.jacobian.assign(points * np, 0.0);
+    point->has_analytic = analytic;
+    if (analytic) {
+      e.jacobian.assign(points * np, 0.0);
       std::vector<double> column(points);
-      for (std::size_t c = 0; c < analytic.size(); ++c) {
-        const std::size_t k = analytic[c];
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        const std::size_t k = columns[c];
         const double per_fitted = free[k].ValuePerFitted(values[k]);
         for (std::size_t j = 0; j < points; ++j)
-          column[j] = weight * base.force_jacobian[j * static_cast<std::size_t>(stride) * analytic.size() + c] * per_fitted;
+          column[j] = weight * base.force_jacobian[j * static_cast<std::size_t>(stride) * columns.size() + c] * per_fitted;
         ProjectColumn(&column);
-        for (std::size_t j = 0; j < points; ++j) out.jacobian[j * np + k] = column[j];
+        for (std::size_t j = 0; j < points; ++j) e.jacobian[j * np + k] = column[j];
       }
-      const std::vector<double> z_base = warm_start;
-      for (std::size_t k : central) {
-        // Central difference in the fitted coordinate; one-sided at a bound.
-        const double u = free[k].ToFitted(values[k]);
-        const double h = options.central_step;  // relative change (log) or a fraction of the bound scale
-        const double u_lo = free[k].ToFitted(free[k].lower), u_hi = free[k].ToFitted(free[k].upper);
-        double u_plus = u + h, u_minus = u - h;
-        if (u_plus > u_hi) u_plus = u;
-        if (u_minus < u_lo) u_minus = u;
-        if (u_plus == u_minus) {
-          out.message = "no room for a difference step inside the bounds of " + free[k].name;
-          out.jacobian.clear();
-          return out;
-        }
-        std::vector<double> r_side[2];
-        const double u_side[2] = {u_plus, u_minus};
-        for (int s = 0; s < 2; ++s) {
-          if (u_side[s] == u) {
-            r_side[s] = out.residuals;
-            continue;
-          }
-          std::vector<double> probe = values;
-          probe[k] = free[k].FromFitted(u_side[s]);
-          double w = 1.0;
-          const PeriodicSensitivityResponse r = Solve(probe, {}, &z_base, &w, &out.message);
-          ++out.simulations;
-          out.periods_integrated += r.response.periods_integrated;
-          if (!r.ok()) {
-            out.message = "central difference for " + free[k].name + ": " + out.message;
-            out.jacobian.clear();
-            return out;
-          }
-          r_side[s] = Residuals(r.response, w, nullptr, nullptr);
-        }
-        for (std::size_t j = 0; j < points; ++j) out.jacobian[j * np + k] = (r_side[0][j] - r_side[1][j]) / (u_plus - u_minus);
-      }
-      for (double d : out.jacobian)
+      for (double d : e.jacobian)
         if (!std::isfinite(d)) {
-          out.message = "Jacobian is not finite";
-          out.jacobian.clear();
-          return out;
+          e.message = "Jacobian is not finite";
+          return false;
         }
     }
-    out.ok = true;
-    out.message.clear();
+    e.ok = true;
+    point->valid = true;
+    return true;
+  }
+
+  // Central-difference columns around a solved base point.
+  bool CentralColumns(const Point& point, const std::vector<std::size_t>& central, ResidualEvaluation* out) {
+    const std::size_t np = free.size();
+    const std::size_t points = condition.size();
+    const std::vector<double>& values = point.values;
+    for (std::size_t k : central) {
+      // Central difference in the fitted coordinate; one-sided at a bound.
+      const double u = free[k].ToFitted(values[k]);
+      const double h = options.central_step;  // relative change (log) or a fraction of the bound scale
+      const double u_lo = free[k].ToFitted(free[k].lower), u_hi = free[k].ToFitted(free[k].upper);
+      double u_plus = u + h, u_minus = u - h;
+      if (u_plus > u_hi) u_plus = u;
+      if (u_minus < u_lo) u_minus = u;
+      if (u_plus == u_minus) {
+        out->message = "no room for a difference step inside the bounds of " + free[k].name;
+        return false;
+      }
+      std::vector<double> r_side[2];
+      const double u_side[2] = {u_plus, u_minus};
+      for (int side = 0; side < 2; ++side) {
+        if (u_side[side] == u) {
+          r_side[side] = point.evaluation.residuals;
+          continue;
+        }
+        std::vector<double> probe = values;
+        probe[k] = free[k].FromFitted(u_side[side]);
+        double w = 1.0;
+        std::string message;
+        const PeriodicSensitivityResponse r = Solve(probe, {}, &point.shooting_state, &w, &message);
+        ++out->simulations;
+        out->periods_integrated += r.response.periods_integrated;
+        if (!r.ok()) {
+          out->message = "central difference for " + free[k].name + ": " + message;
+          return false;
+        }
+        r_side[side] = Residuals(r.response, w, nullptr, nullptr);
+      }
+      for (std::size_t j = 0; j < points; ++j)
+        out->jacobian[j * np + k] = (r_side[0][j] - r_side[1][j]) / (u_plus - u_minus);
+    }
+    for (double d : out->jacobian)
+      if (!std::isfinite(d)) {
+        out->message = "Jacobian is not finite";
+        return false;
+      }
+    return true;
+  }
+
+  ResidualEvaluation Evaluate(const std::vector<double>& values, bool with_jacobian) {
+    PNEUSHIELD_CHECK(values.size() == free.size()) << values.size() << " values for " << free.size() << " parameters";
+    const std::size_t np = free.size();
+    ResidualEvaluation counts;
+    const bool analytic_wanted = !AnalyticColumns().empty();
+    const bool reuse = last.valid && last.values == values && (!with_jacobian || last.has_analytic || !analytic_wanted);
+    if (!reuse) {
+      // Sensitivities ride along with every solve (speculatively: most candidates are accepted).
+      bool ok = SolveBase(values, analytic_wanted, &last, &counts);
+      if (!ok && analytic_wanted && !with_jacobian) {
+        // The augmented solve failed; the plain one may not.
+        ok = SolveBase(values, false, &last, &counts);
+      }
+      if (!ok) {
+        ResidualEvaluation failed = last.evaluation;
+        failed.ok = false;
+        failed.simulations = counts.simulations;
+        failed.periods_integrated = counts.periods_integrated;
+        failed.jacobian.clear();
+        last.valid = false;
+        return failed;
+      }
+    } else if (!last.shooting_state.empty()) {
+      warm_start = last.shooting_state;
+    }
+    ResidualEvaluation out = last.evaluation;
+    out.simulations = counts.simulations;
+    out.periods_integrated = counts.periods_integrated;
+    if (!with_jacobian) {
+      out.jacobian.clear();
+      return out;
+    }
+    if (out.jacobian.empty()) out.jacobian.assign(condition.size() * np, 0.0);
+    std::vector<std::size_t> central;
+    for (std::size_t k = 0; k < np; ++k)
+      if (!(options.jacobian == FitJacobian::kSensitivity && analytic_index[k] >= 0)) central.push_back(k);
+    if (!CentralColumns(last, central, &out)) {
+      out.ok = false;
+      out.jacobian.clear();
+      return out;
+    }
     return out;
   }
 };

@@ -51,13 +51,8 @@ class ConditionCost final : public ceres::CostFunction {
     mutable_parameter_block_sizes()->assign(free.size(), 1);
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const std::size_t np = free_.size();
-    std::vector<double> values(np);
-    for (std::size_t k = 0; k < np; ++k) values[k] = free_[k].FromFitted(parameters[k][0]);
-    bool with_jacobian = false;
-    if (jacobians)
-      for (std::size_t k = 0; k < np; ++k) with_jacobian = with_jacobian || jacobians[k] != nullptr;
+  // The condition at parameter values (natural units); failures counted.
+  ResidualEvaluation EvaluateAt(const std::vector<double>& values, bool with_jacobian) const {
     std::lock_guard<std::mutex> lock(mutex_);
     ResidualEvaluation e = evaluator_.Evaluate(values, with_jacobian);
     Count(e);
@@ -66,10 +61,19 @@ class ConditionCost final : public ceres::CostFunction {
       e = fallback_.Evaluate(values, true);
       Count(e);
     }
-    if (!e.ok) {
-      ++counters_->failures;
-      return false;
-    }
+    if (!e.ok) ++counters_->failures;
+    return e;
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const std::size_t np = free_.size();
+    std::vector<double> values(np);
+    for (std::size_t k = 0; k < np; ++k) values[k] = free_[k].FromFitted(parameters[k][0]);
+    bool with_jacobian = false;
+    if (jacobians)
+      for (std::size_t k = 0; k < np; ++k) with_jacobian = with_jacobian || jacobians[k] != nullptr;
+    const ResidualEvaluation e = EvaluateAt(values, with_jacobian);
+    if (!e.ok) return false;
     const std::size_t m = e.residuals.size();
     std::copy(e.residuals.begin(), e.residuals.end(), residuals);
     if (with_jacobian)
@@ -107,15 +111,20 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(FitLoss loss, double scale_N, cons
 }
 
 // A Ceres problem over fitted coordinates u (one block per parameter) with a block per condition.
+// The residual blocks keep their last solves (warm starts, cached Jacobians), so the analysis at
+// the estimate reuses the best start's problem.
 struct ProblemSet {
   std::vector<double> u;
+  std::unique_ptr<Counters> counters = std::make_unique<Counters>();
   std::unique_ptr<ceres::Problem> problem;
+  std::vector<const ConditionCost*> costs;  // owned by problem, one per condition
 };
 
 ProblemSet BuildProblem(const FitModel& model, const std::vector<FreeParameter>& free,
                         const std::vector<FitCondition>& conditions, const FitOptions& options,
-                        const std::vector<double>& values, Counters* counters) {
+                        const std::vector<double>& values) {
   ProblemSet set;
+  Counters* counters = set.counters.get();
   set.u.resize(free.size());
   for (std::size_t k = 0; k < free.size(); ++k) set.u[k] = free[k].ToFitted(values[k]);
   set.problem = std::make_unique<ceres::Problem>();
@@ -134,6 +143,7 @@ ProblemSet BuildProblem(const FitModel& model, const std::vector<FreeParameter>&
     auto* cost = new ConditionCost(ConditionEvaluator(model, free, c, options.residuals),
                                    ConditionEvaluator(model, free, c, central), free, counters);
     set.problem->AddResidualBlock(cost, MakeLoss(options.loss, options.loss_scale_N, c).release(), blocks);
+    set.costs.push_back(cost);
   }
   return set;
 }
@@ -160,14 +170,15 @@ class ProgressCallback final : public ceres::IterationCallback {
 struct StartOutcome {
   StartSummary summary;
   std::vector<double> u;  // final fitted coordinates
-  long simulations = 0, periods = 0;
+  std::unique_ptr<ProblemSet> set;
 };
 
 StartOutcome RunStart(int index, const FitModel& model, const std::vector<FreeParameter>& free,
                       const std::vector<FitCondition>& conditions, const FitOptions& options,
                       const std::vector<double>& start) {
-  Counters counters;
-  ProblemSet set = BuildProblem(model, free, conditions, options, start, &counters);
+  auto owned = std::make_unique<ProblemSet>(BuildProblem(model, free, conditions, options, start));
+  ProblemSet& set = *owned;
+  const Counters& counters = *set.counters;
   std::vector<double> last_u = set.u;
   ProgressCallback callback(index, options, &set.u, &last_u);
   ceres::Solver::Options solver;
@@ -207,8 +218,7 @@ StartOutcome RunStart(int index, const FitModel& model, const std::vector<FreePa
       out.summary.usable = false;
   }
   for (std::size_t k = 0; k < free.size(); ++k) out.summary.final_values.push_back(free[k].FromFitted(out.u[k]));
-  out.simulations = counters.simulations.load();
-  out.periods = counters.periods.load();
+  out.set = std::move(owned);
   return out;
 }
 
@@ -264,25 +274,16 @@ std::string JoinNames(const std::vector<std::string>& names) {
 
 // Everything reported at the estimate: per-condition fits, covariance, identifiability, warnings.
 void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, const std::vector<FitCondition>& conditions,
-             const FitOptions& options, const std::vector<double>& u, FitResult* result) {
+             const FitOptions& options, const std::vector<double>& u, ProblemSet* best, FitResult* result) {
   const std::size_t np = free.size();
   std::vector<double> values(np);
   for (std::size_t k = 0; k < np; ++k) values[k] = free[k].FromFitted(u[k]);
 
   // Residuals, Jacobian and loops at the estimate, condition by condition (threads: independent).
+  // The best start's residual blocks hold the orbits (and usually the Jacobian) at the estimate.
   std::vector<ResidualEvaluation> evaluations(conditions.size());
   ParallelFor(static_cast<int>(conditions.size()), options.threads, [&](int i) {
-    const FitCondition& c = conditions[static_cast<std::size_t>(i)];
-    ResidualEvaluation e = EvaluateConditionResiduals(model, free, c, values, options.residuals, true);
-    if (!e.ok) {
-      ResidualOptions central = options.residuals;
-      central.jacobian = FitJacobian::kCentral;
-      const int simulations = e.simulations, periods = e.periods_integrated;
-      e = EvaluateConditionResiduals(model, free, c, values, central, true);
-      e.simulations += simulations;
-      e.periods_integrated += periods;
-    }
-    evaluations[static_cast<std::size_t>(i)] = std::move(e);
+    evaluations[static_cast<std::size_t>(i)] = best->costs[static_cast<std::size_t>(i)]->EvaluateAt(values, true);
   });
   std::vector<double> jacobian;
   std::vector<FitCondition> simulated;
@@ -291,8 +292,6 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
   std::vector<std::string> failed;
   for (std::size_t i = 0; i < conditions.size(); ++i) {
     const ResidualEvaluation& e = evaluations[i];
-    result->simulations += e.simulations;
-    result->periods_integrated += e.periods_integrated;
     result->conditions.push_back(DescribeCondition(conditions[i], e));
     if (!e.ok) {
       failed.push_back(conditions[i].label + " (" + e.message + ")");
@@ -339,8 +338,13 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
     result->covariance_message = simulated.empty() ? "no condition could be simulated at the estimate"
                                                    : "fewer independent residuals than parameters";
   } else {
-    Counters counters;
-    ProblemSet set = BuildProblem(model, free, simulated, options, values, &counters);
+    // All conditions simulated: the best start's problem at the estimate; else a problem of the
+    // simulated ones.
+    std::unique_ptr<ProblemSet> fresh;
+    if (simulated.size() != conditions.size())
+      fresh = std::make_unique<ProblemSet>(BuildProblem(model, free, simulated, options, values));
+    ProblemSet& set = fresh ? *fresh : *best;
+    for (std::size_t k = 0; k < np; ++k) set.u[k] = u[k];
     std::vector<std::pair<const double*, const double*>> blocks;
     for (std::size_t a = 0; a < np; ++a)
       for (std::size_t b = a; b < np; ++b) blocks.emplace_back(&set.u[a], &set.u[b]);
@@ -377,9 +381,11 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
           }
       }
     }
-    result->simulations += counters.simulations.load();
-    result->periods_integrated += counters.periods.load();
-    if (counters.failures.load() > 0 && !computed && !result->covariance_rank_deficient)
+    if (fresh) {
+      result->simulations += fresh->counters->simulations.load();
+      result->periods_integrated += fresh->counters->periods.load();
+    }
+    if (!computed && !result->covariance_rank_deficient)
       result->covariance_message = "the Jacobian at the estimate could not be evaluated";
   }
 
@@ -549,8 +555,6 @@ FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>&
   });
   double lowest = kInf, highest = -kInf;
   for (StartOutcome& o : outcomes) {
-    result.simulations += o.simulations;
-    result.periods_integrated += o.periods;
     result.simulation_failures += o.summary.simulation_failures;
     if (o.summary.usable && std::isfinite(o.summary.final_cost)) {
       if (result.best_start < 0 || o.summary.final_cost < lowest) result.best_start = o.summary.index;
@@ -562,6 +566,10 @@ FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>&
   const int usable = static_cast<int>(std::count_if(result.starts.begin(), result.starts.end(),
                                                     [](const StartSummary& s) { return s.usable; }));
   if (result.best_start < 0) {
+    for (const StartOutcome& o : outcomes) {
+      result.simulations += o.set->counters->simulations.load();
+      result.periods_integrated += o.set->counters->periods.load();
+    }
     result.converged = false;
     result.termination = "FAILURE";
     result.message = "no start could be simulated: " + (result.starts.empty() ? std::string() : result.starts[0].message);
@@ -585,12 +593,16 @@ FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>&
     return result;
   }
   result.start_cost_spread = highest - lowest;
-  const StartOutcome& best = outcomes[static_cast<std::size_t>(result.best_start)];
+  StartOutcome& best = outcomes[static_cast<std::size_t>(result.best_start)];
   result.termination = best.summary.termination;
   result.message = best.summary.message;
   result.iterations = best.summary.iterations;
   result.converged = best.summary.termination == "CONVERGENCE";
-  Analyze(model, free, conditions, options, best.u, &result);
+  Analyze(model, free, conditions, options, best.u, best.set.get(), &result);
+  for (const StartOutcome& o : outcomes) {
+    result.simulations += o.set->counters->simulations.load();
+    result.periods_integrated += o.set->counters->periods.load();
+  }
 
   if (!result.converged)
     result.warnings.insert(result.warnings.begin(), "the best start did not converge (" + result.termination + ": " +

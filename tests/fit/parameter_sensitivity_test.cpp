@@ -151,7 +151,10 @@ TEST(MaxwellDerivatives, MatchCentralDifferencesOnEveryBranch) {
 // integration (rtol 1e-12) leaves a loop error of ~2e-10 relative to the force (step-size selection
 // makes it jump between parameter values), so a difference carries up to kLoopNoise*|F|/h of noise:
 // it matters for columns that barely move the force (aux_volume_m3: 36 N per 100 %).
-constexpr double kLoopStep = 1e-3;        // relative parameter step (truncation ~1e-6)
+constexpr double kLoopStep = 3e-4;        // relative parameter step (truncation ~1e-7)
+// The bilinear damper's kink makes its loop only piecewise smooth in the parameters: a difference
+// straddling the kink errs by O(h), so its steps are smaller.
+constexpr double kKinkedLoopStep = 1e-5;
 constexpr double kLoopTolerance = 1e-5;   // relative to the column's largest entry
 constexpr double kLoopNoise = 1e-9;       // bound on the loop's relative integration noise
 
@@ -166,7 +169,7 @@ SolverOptions TightSolver(int samples) {
 
 void CheckLoopJacobian(const ForceElement& element, const std::function<std::unique_ptr<ForceElement>(int, double)>& perturbed,
                        const Stroke& stroke, const SolverOptions& options, const std::vector<int>& indices,
-                       const std::vector<double>& values) {
+                       const std::vector<double>& values, double step = kLoopStep) {
   const PeriodicSensitivityResponse r = SolvePeriodicSteadyStateWithSensitivity(element, stroke, options, indices, values);
   ASSERT_TRUE(r.ok()) << r.response.message;
   const std::size_t samples = r.response.force.size();
@@ -181,7 +184,7 @@ void CheckLoopJacobian(const ForceElement& element, const std::function<std::uni
   }
   EXPECT_LT(f_diff, 1e-8 * f_scale);
   for (std::size_t c = 0; c < indices.size(); ++c) {
-    const double h = kLoopStep * values[c];
+    const double h = step * values[c];
     const auto up = perturbed(indices[c], values[c] + h);
     const auto down = perturbed(indices[c], values[c] - h);
     const PeriodicResponse ru = SolvePeriodicSteadyState(*up, stroke, options);
@@ -261,7 +264,9 @@ TEST(PeriodicSteadyStateSensitivity, MaxwellLoopMatchesDifferences) {
     // 3 mm at 1 Hz: blow-off for the bilinear law (Ks*X = 26 kN > 9.81 kN).
     SolverOptions options = TightSolver(256);
     options.atol_Pa = 1e-6;
-    CheckLoopJacobian(damper, perturbed, SinusoidalStroke(3e-3, 1.0), options, indices, values);
+    SCOPED_TRACE(ToString(law));
+    CheckLoopJacobian(damper, perturbed, SinusoidalStroke(3e-3, 1.0), options, indices, values,
+                      law == DamperLaw::kBilinear ? kKinkedLoopStep : kLoopStep);
   }
 }
 

@@ -17,6 +17,10 @@ int RunFitJob(const ExperimentConfig& config, const RunContext& context);
 int RunDesignJob(const ExperimentConfig& config, const RunContext& context);
 int RunExploreJob(const ExperimentConfig& config, const RunContext& context);
 
+// Checks the module section of the config's kind (data, fit, design, explore) as the job would,
+// without running anything. Throws InputError.
+void ValidateExperiment(const ExperimentConfig& config);
+
 // `pneushield merge --out DIR SHARD_DIR...`
 int RunMergeCommand(const std::vector<std::filesystem::path>& shard_dirs, const RunContext& context);
 // `pneushield reproduce DIR [--out NEW_DIR]`: re-run DIR/config.resolved.json and compare tables.

@@ -5,7 +5,7 @@
 // is bit-identical whatever the thread count; a journal makes runs resumable after a kill, and
 // shards split a sweep across machines (see journal.hpp and shard.hpp).
 //
-// Config section `explore` (strict, see docs/config.md):
+// Config section `explore` (strict: unknown keys are errors naming their path):
 //   variables: {"<parameter>": [lo, hi], ...}   windshield.subunit keys or "subunit_count" (integer)
 //   sampler:   {"type": "grid", "points_per_variable": k}
 //            | {"type": "latin_hypercube" | "sobol", "count": n, "seed": s}
