@@ -35,7 +35,7 @@ if(GIT_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.git")
                   OUTPUT_VARIABLE PNEUSHIELD_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
                   ERROR_QUIET)
 endif()
-configure_file(cmake/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pneushield/build_info.hpp @ONLY)
+configure_file(src/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pneushield/build_info.hpp @ONLY)
 
 file(GLOB_RECURSE PNEUSHIELD_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER PNEUSHIELD_CORE_SOURCES EXCLUDE REGEX ".*/src/cli/main\\.cpp$")
@@ -69,7 +69,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/pneushield/build_info.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pneushield)
 install(EXPORT pneushieldTargets NAMESPACE pneushield::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pneushield)
-configure_package_config_file(cmake/pneushieldConfig.cmake.in
+configure_package_config_file(src/pneushieldConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/pneushieldConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pneushield)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pneushieldConfigVersion.cmake
