@@ -329,8 +329,10 @@ struct ConditionEvaluator::Impl {
     ResidualEvaluation evaluation;  // ok, residuals, model force, metrics; jacobian = analytic columns only
     bool has_analytic = false;
     std::vector<double> shooting_state;
+    std::vector<double> shooting_jacobian;  // d z*/d u, ShootingSize x free (analytic columns; else 0)
   };
   Point last;
+  Point last_orbit;  // the last point with a solved orbit and its parameter derivatives (predictor)
 
   std::vector<std::size_t> AnalyticColumns() const {
     std::vector<std::size_t> columns;
@@ -350,13 +352,33 @@ struct ConditionEvaluator::Impl {
     ResidualEvaluation& e = point->evaluation;
     e = ResidualEvaluation();
     double weight = 1.0;
-    const PeriodicSensitivityResponse base =
-        Solve(values, columns, warm_start.empty() ? nullptr : &warm_start, &weight, &e.message);
+    // Warm start: the last orbit, moved to first order along its parameter derivatives.
+    std::vector<double> guess = warm_start;
+    if (last_orbit.valid && last_orbit.shooting_jacobian.size() == guess.size() * np) {
+      for (std::size_t i = 0; i < guess.size(); ++i)
+        for (std::size_t k = 0; k < np; ++k)
+          guess[i] += last_orbit.shooting_jacobian[i * np + k] *
+                      (free[k].ToFitted(values[k]) - free[k].ToFitted(last_orbit.values[k]));
+    }
+    PeriodicSensitivityResponse base = Solve(values, columns, guess.empty() ? nullptr : &guess, &weight, &e.message);
+    if (!base.ok() && guess != warm_start && !warm_start.empty()) {
+      ++counts->simulations;
+      counts->periods_integrated += base.response.periods_integrated;
+      base = Solve(values, columns, &warm_start, &weight, &e.message);  // the prediction misled Newton
+    }
     ++counts->simulations;
     counts->periods_integrated += base.response.periods_integrated;
     if (!base.ok()) return false;
     warm_start = base.response.shooting_state;
     point->shooting_state = base.response.shooting_state;
+    point->shooting_jacobian.clear();
+    if (analytic && base.shooting_jacobian.size() == warm_start.size() * columns.size()) {
+      point->shooting_jacobian.assign(warm_start.size() * np, 0.0);
+      for (std::size_t i = 0; i < warm_start.size(); ++i)
+        for (std::size_t c = 0; c < columns.size(); ++c)
+          point->shooting_jacobian[i * np + columns[c]] =
+              base.shooting_jacobian[i * columns.size() + c] * free[columns[c]].ValuePerFitted(values[columns[c]]);
+    }
     e.residuals = Residuals(base.response, weight, &e.model_force_N, &e.force_offset_N);
     e.min_pressure_ratio = base.response.min_pressure_ratio;
     for (double r : e.residuals)
@@ -394,6 +416,11 @@ struct ConditionEvaluator::Impl {
     }
     e.ok = true;
     point->valid = true;
+    if (!point->shooting_jacobian.empty()) {
+      last_orbit.valid = true;
+      last_orbit.values = values;
+      last_orbit.shooting_jacobian = point->shooting_jacobian;
+    }
     return true;
   }
 

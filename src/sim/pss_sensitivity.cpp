@@ -145,6 +145,11 @@ class SensitivityShooter {
       r.min_pressure_ratio = 1.0;
       out->parameter_count = np_;
       out->force_jacobian.assign(samples * static_cast<std::size_t>(np_), 0.0);
+      out->shooting_jacobian.assign(m * static_cast<std::size_t>(np_), 0.0);
+      for (std::size_t i = 0; i < m; ++i)
+        for (std::size_t k = 0; k < static_cast<std::size_t>(np_); ++k)
+          out->shooting_jacobian[i * static_cast<std::size_t>(np_) + k] =
+              dz_dp(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) / scales_[k];
       std::vector<double> force_gradient(n), force_dp(std::max<std::size_t>(p_cols, 1));
       for (std::size_t j = 0; j < samples; ++j) {
         const Eigen::Map<const MatrixXd> s_j(sens.data() + j * n * ns, n_, ns_);
@@ -159,6 +164,7 @@ class SensitivityShooter {
         if (!element_.ForceParameterGradient(x, y_j.data(), force_dp.data())) {
           r.message = "force parameter gradient unavailable";
           out->force_jacobian.clear();
+          out->shooting_jacobian.clear();
           return false;
         }
         const Eigen::Map<const VectorXd> grad(force_gradient.data(), n_);
@@ -176,6 +182,7 @@ class SensitivityShooter {
       if (!finite) {
         r.message = "loop or its derivatives are not finite";
         out->force_jacobian.clear();
+        out->shooting_jacobian.clear();
         return false;
       }
       r.state_size = n_;

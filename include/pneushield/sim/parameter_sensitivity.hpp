@@ -23,6 +23,9 @@ struct PeriodicSensitivityResponse {
   // d force_j / d p_k of the element's force at the loop samples, samples x parameters, row-major;
   // per unit of the parameter (not of its scaled value). Empty without parameters or on failure.
   std::vector<double> force_jacobian;
+  // d z* / d p_k of the orbit's shooting coordinates, ShootingSize() x parameters, row-major, per
+  // unit of the parameter: predicts the orbit at nearby parameters (a warm start for the next solve).
+  std::vector<double> shooting_jacobian;
   int parameter_count = 0;
   bool ok() const { return response.ok(); }
 };
