@@ -354,7 +354,9 @@ struct ConditionEvaluator::Impl {
     double weight = 1.0;
     // Warm start: the last orbit, moved to first order along its parameter derivatives.
     std::vector<double> guess = warm_start;
-    if (last_orbit.valid && last_orbit.shooting_jacobian.size() == guess.size() * np) {
+    if (last_orbit.valid && last_orbit.shooting_state.size() == warm_start.size() &&
+        last_orbit.shooting_jacobian.size() == warm_start.size() * np) {
+      guess = last_orbit.shooting_state;
       for (std::size_t i = 0; i < guess.size(); ++i)
         for (std::size_t k = 0; k < np; ++k)
           guess[i] += last_orbit.shooting_jacobian[i * np + k] *
@@ -416,9 +418,11 @@ struct ConditionEvaluator::Impl {
     }
     e.ok = true;
     point->valid = true;
-    if (!point->shooting_jacobian.empty()) {
-      last_orbit.valid = true;
+    // The predictor extrapolates from the latest orbit only (a plain solve leaves none).
+    last_orbit.valid = !point->shooting_jacobian.empty();
+    if (last_orbit.valid) {
       last_orbit.values = values;
+      last_orbit.shooting_state = point->shooting_state;
       last_orbit.shooting_jacobian = point->shooting_jacobian;
     }
     return true;

@@ -613,8 +613,8 @@ FitResult FitParameters(const FitModel& model, const std::vector<FreeParameter>&
                               " starts could not be simulated at their start point and were dropped");
   if (usable > 1 && result.start_cost_spread > 1e-6 * std::max(1.0, lowest))
     result.warnings.push_back("the starts ended at different costs (" + Round(lowest) + " to " + Round(highest) +
-                              "): the cost has several minima; the lowest (start " + std::to_string(result.best_start) +
-                              ") is reported");
+                              "): some starts stopped in other local minima or at bounds; the lowest (start " +
+                              std::to_string(result.best_start) + ") is reported");
   if (result.simulation_failures > 0)
     result.warnings.push_back(std::to_string(result.simulation_failures) +
                               " simulations failed during the fit (Ceres shortened its steps); the result is from "

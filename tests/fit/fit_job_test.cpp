@@ -3,9 +3,11 @@
 // summary.json, run records), exit codes, and an honest poor fit of the wrong model family to real
 // MR-damper loops.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -192,6 +194,33 @@ TEST(FitJob, PneumaticModelOnRealMrDamperDataReportsAPoorFitHonestly) {
     systematic = systematic || w.get<std::string>().find("times the measurement noise") != std::string::npos;
   EXPECT_TRUE(systematic) << fit["warnings"].dump(2);
   std::printf("%s", log.str().c_str());
+}
+
+TEST(FitJob, CommandLineExitCodes) {
+  // 2: the iteration limit stops the fit; every output is still written and marked.
+  TempDir dir;
+  const std::string root = PNEUSHIELD_SOURCE_DIR;
+  const fs::path out = dir.path() / "out";
+  const std::string base = std::string(PNEUSHIELD_CLI) + " fit --config " + root +
+                           "/experiments/fit_intercar_damper.json --progress quiet --set output.plots=false" +
+                           " --set 'data.files=[\"" + root + "/datasets/intercar-damper-synthetic/*.csv\"]'";
+  const std::string quiet = " > " + (dir.path() / "log.txt").string() + " 2>&1";
+  int status = std::system((base + " --out " + out.string() + " --set fit.max_iterations=1 --set fit.multistart=1" + quiet).c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), kExitNotConverged);
+  const nlohmann::json summary = ReadJson(out / "summary.json");
+  EXPECT_EQ(summary["status"], "not_converged");
+  EXPECT_EQ(ReadJson(out / "fit.json")["solver"]["termination"], "NO_CONVERGENCE");
+  // 1: bad input, naming the key; nothing written.
+  const fs::path bad = dir.path() / "bad";
+  status = std::system((base + " --out " + bad.string() + " --set fit.jacobian=exact" + quiet).c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), kExitBadInput);
+  EXPECT_FALSE(fs::exists(bad));
+  std::ifstream log(dir.path() / "log.txt");
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_NE(text.str().find("fit.jacobian = \"exact\": valid: sensitivity, central"), std::string::npos) << text.str();
 }
 
 std::string FitConfigError(const std::string& fit_section) {

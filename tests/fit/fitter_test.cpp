@@ -317,6 +317,75 @@ TEST(Fitter, RobustLossDownweightsACorruptedCondition) {
   EXPECT_LT(error_robust, 0.01);
 }
 
+TEST(Fitter, MeasuredExcitationFollowsADistortedStroke) {
+  // A rig whose stroke carries a 15 % third harmonic: simulating the measured stroke itself recovers
+  // the parameters; assuming a pure sinusoid at the measured first harmonic cannot.
+  const FitModel truth = Prototype(kTrueCd, kTrueN, kTrueSlope);
+  const Device device = fit_test::MakeDevice(truth);
+  constexpr int kPoints = 128;
+  std::vector<FitCondition> conditions;
+  int seed = 60;
+  for (const Condition& c : kPrototypeConditions) {
+    const double period = 1.0 / c.frequency_Hz;
+    std::vector<double> t(512), x(512);
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      t[k] = period * static_cast<double>(k) / t.size();
+      const double theta = 2.0 * M_PI * t[k] / period;
+      x[k] = c.amplitude_m * (std::sin(theta) + 0.15 * std::sin(3.0 * theta));
+    }
+    SolverOptions solver;
+    solver.samples_per_period = kPoints;
+    const LoopResponse r = device.Respond(SampledStroke(t, x, period), solver);
+    ASSERT_TRUE(r.ok()) << r.message;
+    FitCondition f;
+    f.label = "distorted " + std::to_string(c.frequency_Hz) + " Hz";
+    f.frequency_Hz = c.frequency_Hz;
+    f.amplitude_m = c.amplitude_m;  // the stroke's first harmonic
+    f.displacement_m = r.loop.displacement;
+    f.force_N = r.loop.force;
+    fit_test::Gaussian noise(seed++);
+    for (double& force : f.force_N) force += 10.0 * noise();
+    f.sigma_N.assign(kPoints, 10.0);
+    conditions.push_back(f);
+  }
+  FitOptions options;
+  options.residuals.solver.samples_per_period = kPoints;
+  options.residuals.excitation = FitExcitation::kMeasured;
+  const FitResult measured = FitParameters(Prototype(0.65, 1.4, 0.0), PrototypeFree(), conditions, options);
+  options.residuals.excitation = FitExcitation::kSinusoid;
+  const FitResult sinusoid = FitParameters(Prototype(0.65, 1.4, 0.0), PrototypeFree(), conditions, options);
+  ASSERT_TRUE(measured.converged);
+  const double truths[] = {kTrueCd, kTrueN, kTrueSlope};
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_LT(std::abs(measured.parameters[k].value - truths[k]), 3.0 * measured.parameters[k].std_error)
+        << measured.parameters[k].name;
+  EXPECT_FALSE(measured.poor_fit);
+  EXPECT_NEAR(measured.residual_variance, 1.0, 0.3);
+  EXPECT_TRUE(sinusoid.poor_fit);  // residuals far above the noise
+  EXPECT_GT(sinusoid.residual_variance, 100.0);
+}
+
+TEST(Fitter, WindshieldOfSeveralSubunitsScalesForceAndJacobian) {
+  // Five subunits in parallel: the device force (and every Jacobian column) is 5x one subunit's.
+  FitModel truth = Prototype(0.6, 1.35, 0.0);
+  truth.windshield.subunit_count = 5;
+  std::vector<FitCondition> conditions;
+  std::uint64_t seed = 70;
+  for (const Condition& c : {Condition{0.8, 1e-3, 0.0}, Condition{3.0, 2e-3, 0.3}})
+    conditions.push_back(SimulatedCondition(truth, c.frequency_Hz, c.amplitude_m, c.phase_rad, 64, 50.0, seed++));
+  FitModel base = Prototype(0.65, 1.4, 0.0);
+  base.windshield.subunit_count = 5;
+  const std::vector<FreeParameter> free = {{"discharge_coefficient", 0.45, 0.2, 1.0, true},
+                                           {"polytropic_exponent", 1.6, 1.0, 1.67, true}};
+  FitOptions options;
+  options.residuals.solver.samples_per_period = 64;
+  const FitResult r = FitParameters(base, free, conditions, options);
+  ASSERT_TRUE(r.converged);
+  EXPECT_LT(std::abs(r.parameters[0].value - 0.6), 3.0 * r.parameters[0].std_error);
+  EXPECT_LT(std::abs(r.parameters[1].value - 1.35), 3.0 * r.parameters[1].std_error);
+  EXPECT_NEAR(r.residual_variance, 1.0, 0.35);
+}
+
 TEST(Fitter, InvalidInputNamesTheKey) {
   FitModel model;
   auto message = [&](std::vector<FreeParameter> free) {

@@ -1,5 +1,5 @@
 #pragma once
-// The `fit` config section (kind "fit"; see docs/fit.md):
+// The `fit` config section (kind "fit"):
 //   fit.free.<name>        {"initial": v, "lower": lo, "upper": hi} per free parameter (initial
 //                          defaults to the base value); names are windshield.subunit or damper keys
 //   fit.loss               "none" | "huber" | "cauchy" | "soft_l1", with fit.loss_scale_N (> 0)
@@ -11,7 +11,10 @@
 //   fit.force_offset       "per_condition" (a load-cell offset per test, eliminated) | "none"
 //   fit.function_tolerance, fit.gradient_tolerance, fit.parameter_tolerance, fit.central_step,
 //   fit.max_steps_per_period, fit.max_fallback_periods
-// The model family, base parameters and solver options come from the common sections.
+// The model family, base parameters and solver options come from the common sections; the
+// simulated loop is sampled at the measured loops' phase points (data.preprocess.phase_bins, or a
+// multiple), so solver.samples_per_period is not used. Free parameters are listed alphabetically
+// (JSON object order) in the outputs.
 #include <nlohmann/json.hpp>
 #include <vector>
 

@@ -31,9 +31,13 @@ struct FitOptions {
   int multistart = 1;              // start 0 from the initial values, the others Latin hypercube
   std::uint64_t seed = 1;          // of the Latin hypercube
   int max_iterations = 100;
-  double function_tolerance = 1e-10;   // Ceres: relative cost change
-  double gradient_tolerance = 1e-12;
-  double parameter_tolerance = 1e-10;  // relative step in fitted coordinates
+  // Ceres stopping rules. The cost carries integration noise of ~1e-6 relative at rtol 1e-9 (step
+  // selection, the first-order loop correction), so tighter tolerances only buy iterations that
+  // wander in the noise; a relative step of 1e-7 in fitted coordinates is far below any standard
+  // error. Tighten together with solver.rtol.
+  double function_tolerance = 1e-7;   // relative cost change
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-7;  // relative step in fitted coordinates
   int threads = 1;                 // starts run in parallel; results do not depend on it
   // Called from the solving thread after each Ceres iteration (start index, iteration, cost).
   std::function<void(int, int, double)> on_iteration;
