@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "cvode_integrator_impl.hpp"
+#include "shooting_impl.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
@@ -118,20 +119,6 @@ void FillLoop(const ForceElement& element, const Stroke& stroke, const std::vect
   out->state = std::move(run.states);
 }
 
-// Selection matrix of the (linear) shooting coordinates: z = P * state.
-Eigen::MatrixXd ShootingSelection(const ForceElement& element) {
-  const int n = element.StateSize();
-  const int m = element.ShootingSize();
-  Eigen::MatrixXd selection(m, n);
-  std::vector<double> unit(static_cast<std::size_t>(n)), z(static_cast<std::size_t>(m));
-  for (int j = 0; j < n; ++j) {
-    std::fill(unit.begin(), unit.end(), 0.0);
-    unit[static_cast<std::size_t>(j)] = 1.0;
-    element.ShootingFromState(unit.data(), z.data());
-    for (int i = 0; i < m; ++i) selection(i, j) = z[static_cast<std::size_t>(i)];
-  }
-  return selection;
-}
 
 void SolveByCycling(const ForceElement& element, const Stroke& stroke, const SolverOptions& options,
                     std::vector<double> z, int periods_budget, PeriodicResponse* out) {
@@ -247,7 +234,7 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
     return out;
   }
 
-  const Eigen::MatrixXd selection = ShootingSelection(element);
+  const Eigen::MatrixXd selection = sim_internal::ShootingSelection(element);
   PeriodIntegrator integrator(element, stroke, options, m);
   std::vector<double> state(static_cast<std::size_t>(n));
   std::vector<double> dstate_dz(static_cast<std::size_t>(n * m));  // row-major n x m

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cvode_integrator_impl.hpp"
+#include "shooting_impl.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/sim/parameter_sensitivity.hpp"
 
@@ -12,20 +13,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// Selection matrix of the (linear) shooting coordinates: z = P * state.
-MatrixXd Selection(const ForceElement& element) {
-  const int n = element.StateSize();
-  const int m = element.ShootingSize();
-  MatrixXd selection(m, n);
-  std::vector<double> unit(static_cast<std::size_t>(n)), z(static_cast<std::size_t>(m));
-  for (int j = 0; j < n; ++j) {
-    std::fill(unit.begin(), unit.end(), 0.0);
-    unit[static_cast<std::size_t>(j)] = 1.0;
-    element.ShootingFromState(unit.data(), z.data());
-    for (int i = 0; i < m; ++i) selection(i, j) = z[static_cast<std::size_t>(i)];
-  }
-  return selection;
-}
 
 sim_internal::IntegratorSettings Settings(const SolverOptions& options, int parameter_count, long max_steps) {
   sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, max_steps};
@@ -52,7 +39,7 @@ class SensitivityShooter {
         scales_(scales),
         period_(stroke.Period()),
         x0_(stroke.Position(0.0)),
-        selection_(Selection(element)),
+        selection_(sim_internal::ShootingSelection(element)),
         integrator_(element, Settings(options, np_, max_steps), ns_) {
     if (np_ > 0) integrator_.SetParameterSources(m_, parameters_, scales_);
     const int samples = options.samples_per_period;

@@ -3,7 +3,7 @@
 // independent optimisations, so the second thread should give close to 2x (the ten counts cost
 // about the same; the speed-up is bounded by the longest count left for the last thread).
 //
-//   build/benchmarks/design_bench --benchmark_counters_tabular=true
+//   build/tests/benchmarks/design_bench --benchmark_counters_tabular=true
 // PNEUSHIELD_DESIGN_BENCH_CONFIG=FILE benchmarks another design experiment instead (its relative
 // paths still resolve against the repository).
 #include <benchmark/benchmark.h>
