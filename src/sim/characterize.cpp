@@ -64,8 +64,10 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
     if (progress) progress();
   }
 
-  ParallelFor(static_cast<int>(na), options.threads, [&](int a_index) {
-    const std::size_t a = static_cast<std::size_t>(a_index);
+  // Largest amplitudes first: they cost the most steps, and starting them first balances the threads.
+  std::vector<std::size_t> chain_order(amplitude_order.rbegin(), amplitude_order.rend());
+  ParallelFor(static_cast<int>(na), options.threads, [&](int job) {
+    const std::size_t a = chain_order[static_cast<std::size_t>(job)];
     WarmStart previous = result.conditions[a * nf].response.warm_start;
     WarmStart before_previous;
     double f_previous = frequencies[0], f_before = 0.0;
