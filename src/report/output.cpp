@@ -1,6 +1,7 @@
 #include "pneushield/report/output.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -192,8 +193,29 @@ fs::path TopmostMissing(const fs::path& dir) {
   return missing;
 }
 
+// A run killed outright (SIGKILL, power loss) cannot remove its staging folder; the next run for the
+// same output removes those whose process is gone, so nothing half-written piles up.
+void RemoveStaleStaging(const fs::path& final_dir) {
+  const std::string prefix = "." + final_dir.filename().string() + ".staging.";
+  std::error_code ec;
+  for (fs::directory_iterator it(final_dir.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const std::size_t dot = rest.find('.');
+    long long pid = 0;
+    const auto parsed = std::from_chars(rest.data(), rest.data() + (dot == std::string::npos ? rest.size() : dot), pid);
+    if (parsed.ec != std::errc() || pid <= 0) continue;
+    if (pid > 0x7fffffffLL || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
+      std::error_code remove_ec;
+      fs::remove_all(it->path(), remove_ec);
+    }
+  }
+}
+
 fs::path PrepareStaging(const fs::path& final_dir, fs::path* created_ancestor) {
   std::error_code ec;
+  RemoveStaleStaging(final_dir);
   if (fs::exists(final_dir, ec) && !fs::is_directory(final_dir, ec)) {
     throw InputError("output folder '" + final_dir.string() + "' exists and is not a folder");
   }

@@ -329,3 +329,30 @@ TEST(Provenance, ContainsKeysAndHashesConfig) {
 
 }  // namespace
 }  // namespace pneushield
+
+namespace pneushield {
+namespace {
+
+TEST(StagedOutputStale, StagingOfAKilledRunIsRemovedByTheNextRun) {
+  const auto base = std::filesystem::temp_directory_path() / ("pneushield_stale_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  std::filesystem::create_directories(base);
+  // A pid above the kernel's maximum belongs to no process: its run was killed.
+  const auto stale = base / ".out.staging.2147483000.0";
+  std::filesystem::create_directories(stale);
+  std::ofstream(stale / "half.csv") << "a,b\n1,";
+  const auto live = base / (".out.staging." + std::to_string(::getpid()) + ".999");  // this process: kept
+  std::filesystem::create_directories(live);
+  {
+    StagedOutput staged(base / "out");
+    staged.staging().WriteText("x.txt", "x");
+    staged.Commit();
+  }
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(std::filesystem::exists(base / "out" / "x.txt"));
+  std::filesystem::remove_all(base);
+}
+
+}  // namespace
+}  // namespace pneushield
