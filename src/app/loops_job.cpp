@@ -16,12 +16,6 @@
 namespace pneushield {
 namespace {
 
-std::string JoinWarnings(const std::vector<std::string>& warnings) {
-  std::string out;
-  for (std::size_t i = 0; i < warnings.size(); ++i) out += (i ? "; " : "") + warnings[i];
-  return out;
-}
-
 // Groups loops whose amplitudes agree within 15 % (rigs undershoot the nominal stroke).
 std::vector<std::vector<std::size_t>> AmplitudeGroups(const std::vector<PreprocessedLoop>& loops) {
   std::vector<std::size_t> order(loops.size());
@@ -73,7 +67,7 @@ int RunLoopsJob(const ExperimentConfig& config, const RunContext& context) {
           CharacteristicsRow(l.frequency_Hz, l.amplitude_m, &l.metrics, nan, nan);
       const std::string name = std::filesystem::path(l.source_file).filename().string();
       row.insert(row.end(), {name, static_cast<double>(l.cycles_used), l.sample_rate_Hz, l.force_noise_N,
-                             JoinWarnings(l.warnings)});
+                             Join(l.warnings, "; ")});
       table.AddRow(row);
       curve.frequency_Hz.push_back(l.frequency_Hz);
       curve.k_storage.push_back(l.metrics.k_storage);

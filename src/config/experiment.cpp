@@ -14,12 +14,6 @@ const std::vector<std::string> kTopKeys = {"kind",  "name",   "description", "mo
                                            "excitation", "solver", "output", "variants", "data",   "fit",
                                            "design", "explore", "simulate"};
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
-  return out;
-}
-
 void CheckPositiveList(const std::string& path, const std::vector<double>& values, bool allow_empty) {
   if (values.empty() && !allow_empty) throw InputError(path + " = []: must list at least one value");
   for (std::size_t i = 0; i < values.size(); ++i)

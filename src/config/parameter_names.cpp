@@ -5,15 +5,6 @@
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
-namespace {
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
-  return out;
-}
-
-}  // namespace
 
 const std::vector<std::string>& SubunitParameterNames() {
   static const std::vector<std::string> names = {

@@ -17,6 +17,18 @@ std::string FormatNumber(double value) {
   return buffer;
 }
 
+std::string FormatSignificant(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
+std::string Join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? separator : "") + items[i];
+  return out;
+}
+
 namespace internal {
 void CheckFailed(const char* condition, const char* file, int line, const std::string& what) {
   std::string message = std::string("internal check failed: ") + condition + " at " + file + ":" +

@@ -14,12 +14,6 @@ const std::vector<std::string> kDesignKeys = {"variables",   "subunit_count",   
                                               "constraints", "target_tolerance", "algorithm",        "start",
                                               "base_fit"};
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
-  return out;
-}
-
 std::filesystem::path Resolve(const std::string& file, const std::filesystem::path& base_dir) {
   const std::filesystem::path p(file);
   if (p.is_absolute()) return p;

@@ -21,11 +21,7 @@ std::string SignedPercent(double fraction) {
   return buffer;
 }
 
-std::string Short(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", value);
-  return buffer;
-}
+std::string Short(double value) { return FormatSignificant(value, 4); }
 
 std::string DescribeVariable(const std::string& name, double value) {
   if (name == "orifice_diameter_m") return "orifice " + Short(value * 1e3) + " mm";

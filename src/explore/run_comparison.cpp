@@ -27,12 +27,6 @@ bool CellsEqual(const TableCell& a, const TableCell& b) {
   return std::get<std::string>(a) == std::get<std::string>(b);
 }
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
-  return out;
-}
-
 std::string Short(const nlohmann::json& value) {
   std::string text = value.dump();
   if (text.size() > 80) text = text.substr(0, 77) + "...";

@@ -44,12 +44,6 @@ std::string ToName(const EnumName<Enum> (&table)[N], Enum value) {
   return "unknown";
 }
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
-  return out;
-}
-
 void SetValue(FitModel* model, const std::string& name, double value) {
   if (model->family == ModelFamily::kMaxwell) SetDamperParameter(model->damper, name, value, "fit.free");
   else SetWindshieldParameter(model->windshield, name, value, "fit.free");

@@ -266,12 +266,6 @@ ConditionFit DescribeCondition(const FitCondition& c, const ResidualEvaluation& 
   return fit;
 }
 
-std::string JoinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
-  return out;
-}
-
 // Everything reported at the estimate: per-condition fits, covariance, identifiability, warnings.
 void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, const std::vector<FitCondition>& conditions,
              const FitOptions& options, const std::vector<double>& u, ProblemSet* best, FitResult* result) {
@@ -317,7 +311,7 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
   result->residual_variance = dof > 0.0 ? 2.0 * cost / dof : kNaN;
   if (!failed.empty())
     result->warnings.push_back("the fitted model could not be simulated at " + std::to_string(failed.size()) +
-                               " condition(s): " + JoinNames(failed));
+                               " condition(s): " + Join(failed));
 
   std::vector<std::string> names;
   std::vector<bool> log_scale;
@@ -405,7 +399,7 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
     for (std::size_t k = 0; k < np; ++k)
       if (std::find(involved.begin(), involved.end(), names[k]) != involved.end()) withheld[k] = true;
     result->covariance_message = "the covariance is rank deficient (numerical rank " + std::to_string(id.rank) + " of " +
-                                 std::to_string(np) + "): no standard errors for " + JoinNames(involved) +
+                                 std::to_string(np) + "): no standard errors for " + Join(involved) +
                                  ", which the data cannot separate";
   }
   result->covariance_available = false;
@@ -461,7 +455,7 @@ void Analyze(const FitModel& model, const std::vector<FreeParameter>& free, cons
   if (!poor.empty()) {
     result->poor_fit = true;
     result->warnings.push_back("poor fit at " + std::to_string(poor.size()) + " of " +
-                               std::to_string(result->conditions.size()) + " conditions: " + JoinNames(poor) +
+                               std::to_string(result->conditions.size()) + " conditions: " + Join(poor) +
                                "; the model family may not describe this device");
   }
   bool noise_weights = true;

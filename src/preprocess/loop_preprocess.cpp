@@ -31,11 +31,7 @@ std::string Percent(double fraction) {
   return buffer;
 }
 
-std::string Rounded(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", value);
-  return buffer;
-}
+std::string Rounded(double value) { return FormatSignificant(value, 4); }
 
 double WrapToTwoPi(double angle) {
   double wrapped = std::fmod(angle, kTwoPi);

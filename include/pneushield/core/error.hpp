@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace pneushield {
 
@@ -26,6 +27,10 @@ class InternalError : public std::logic_error {
 
 // Formats a value the way messages quote it: shortest round-trip for doubles.
 std::string FormatNumber(double value);
+// A value to `digits` significant digits (printf %g), for human-readable summaries.
+std::string FormatSignificant(double value, int digits);
+// "a, b, c" (or with another separator).
+std::string Join(const std::vector<std::string>& items, const std::string& separator = ", ");
 
 namespace internal {
 [[noreturn]] void CheckFailed(const char* condition, const char* file, int line, const std::string& what);
