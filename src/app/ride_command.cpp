@@ -179,7 +179,8 @@ int RunRideCommand(const std::vector<std::filesystem::path>& files, const nlohma
 
   const nlohmann::json definitions = {
       {"sperling_W", "[integral_0.5^40 Hz B(f)^2 2 G(f) 1e4 df]^(1/6.67), G the one-sided periodogram (Hann, mean "
-                     "removed) of a 5-s window, B of VEHICLE.md 5.1 (lateral 1.25 x vertical)"},
+                     "removed) of a 5-s window, B the Sperling weighting (vertical B_s, lateral 1.25 B_s; README 'Ride indices of "
+                     "measured car-body accelerations')"},
       {"rms_m_s2", "RMS of the mean-removed samples of a 5-s window"},
       {"grade", "of sperling_max: < 2.5 excellent, <= 2.75 good, <= 3.0 qualified (GB 5599)"},
       {"spectra", "Welch, 5-s Hann segments, 50 % overlap, one-sided, integrates to the mean square"},

@@ -1,4 +1,4 @@
-// `pneushield vehicle`: the train of VEHICLE.md carrying the windshield (or the traditional one, or
+// `pneushield vehicle`: the train of the README's "Vehicle" section carrying the windshield (or the traditional one, or
 // inter-car dampers): eigen analysis, frequency-domain and time-domain ride, per variant and speed.
 // Exit 0, or 2 when a time-domain run diverged or failed (its rows are missing, summary.json names it).
 #include "pneushield/app/jobs.hpp"
@@ -231,12 +231,6 @@ struct CaseResult {
   vehicle_job::EigenSummary eigen;
   vehicle_job::FrequencyDomainResult fd;
 };
-
-int ChannelIndex(const vehicle::LinearTrainModel& model, const std::string& name) {
-  for (std::size_t i = 0; i < model.outputs.size(); ++i)
-    if (model.outputs[i].name == name) return static_cast<int>(i);
-  return -1;
-}
 
 RideDirection DirectionOf(const std::string& channel) {
   const auto dot = channel.rfind('.');
@@ -589,9 +583,11 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   {
     // 5-s RMS per car and DOF (categories on x) at the highest speed.
     PlotSpec spec;
-    spec.title = "Car-body acceleration, maximum 5-s RMS at the highest speed (categories: car x DOF)";
-    spec.x_label = "T1 ax, ay, az, roll, pitch, yaw | M2 ... | T3 ...";
-    spec.y_label = "RMS [m/s^2 or rad/s^2]";
+    spec.title = "Car-body acceleration at the highest speed: maximum 5-s RMS (frequency-domain RMS where no time domain ran)";
+    spec.x_label = "car and DOF (ax, ay, az at the floor centre; roll, pitch, yaw of the car body)";
+    spec.y_label = "RMS [m/s² (ax, ay, az) or rad/s² (roll, pitch, yaw)]";
+    for (std::size_t i = 0; i < rms_channels.size(); ++i)
+      spec.x_tick_labels.emplace_back(static_cast<double>(i + 1), rms_channels[i].car + " " + rms_channels[i].quantity);
     for (std::size_t v = 0; v < variants.size(); ++v) {
       const CaseResult* best = nullptr;
       for (const CaseResult& c : cases)
@@ -605,7 +601,7 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
       }
       bool any = false;
       for (double value : y) any = any || (std::isfinite(value) && value > 0);
-      if (any) spec.series.push_back(Line(variants[v].label.empty() ? "RMS" : variants[v].label, x, y, PlotSeries::Style::kLinesPoints));
+      if (any) spec.series.push_back(Line(variants[v].label.empty() ? "RMS" : variants[v].label, x, y, PlotSeries::Style::kBars));
     }
     spec.log_y = true;
     if (!spec.series.empty()) plots.Plot("plots/rms_per_car_dof.svg", spec);

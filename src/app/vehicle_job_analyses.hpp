@@ -21,7 +21,7 @@ struct Mode {
 
 struct EigenSummary {
   std::vector<Mode> modes;  // oscillatory modes (Im s > 0) and real ones, sorted by frequency
-  Mode least;               // least-damped lateral mode (VEHICLE.md 5)
+  Mode least;               // least-damped lateral mode (README "Eigenvalues")
 };
 
 EigenSummary Eigen(const vehicle::LinearTrainModel& model);

@@ -389,17 +389,37 @@ bool AppendPlot(Script* script, const PlotSpec& spec) {
   script->raw() << (keyed > 4 ? "set key outside right top" : "set key top left") << " noenhanced\n";
 
   std::ostream& out = script->raw();
+  if (spec.x_tick_labels.empty()) {
+    out << "set xtics autofreq norotate\n";
+  } else {
+    out << "set xtics (";
+    for (std::size_t i = 0; i < spec.x_tick_labels.size(); ++i)
+      out << (i ? ", " : "") << Quote(spec.x_tick_labels[i].second) << " " << Number(spec.x_tick_labels[i].first);
+    out << ") rotate by -45 left noenhanced\n";
+  }
+  int bar_series = 0;
+  for (const auto& e : elements) bar_series += e.series->style == PlotSeries::Style::kBars;
+  const double bar_width = bar_series ? 0.8 / bar_series : 0.0;
+  int bar_rank = 0;
   out << "plot ";
   int next_style = 0;
   for (std::size_t i = 0; i < elements.size(); ++i) {
     const PlotSeries& s = *elements[i].series;
-    out << (i ? ", \\\n     " : "") << elements[i].block << " using 1:2 with ";
-    const bool points = s.style != PlotSeries::Style::kLines;
-    const bool lines = s.style != PlotSeries::Style::kPoints;
+    const bool bars = s.style == PlotSeries::Style::kBars;
+    const bool points = s.style != PlotSeries::Style::kLines && !bars;
+    const bool lines = s.style != PlotSeries::Style::kPoints && !bars;
+    out << (i ? ", \\\n     " : "") << elements[i].block;
+    if (bars) {
+      const double offset = (bar_rank++ - 0.5 * (bar_series - 1)) * bar_width;
+      out << " using ($1 + " << Number(offset) << "):2:(" << Number(bar_width) << ") with boxes fs solid 0.75 noborder";
+    } else {
+      out << " using 1:2 with ";
+    }
     switch (s.style) {
       case PlotSeries::Style::kLines: out << "lines"; break;
       case PlotSeries::Style::kPoints: out << "points"; break;
       case PlotSeries::Style::kLinesPoints: out << "linespoints"; break;
+      case PlotSeries::Style::kBars: break;
     }
     if (s.faint) {
       out << " lc rgb '#C8C8C8' lw 0.5" << (points ? " pt 7 ps 0.3" : "") << " notitle";

@@ -191,6 +191,7 @@ std::vector<StateBlock> DecoupledBlocks(const LinearTrainModel& model) {
     const int nb = static_cast<int>(blk.dofs.size());
     LinearTrainModel& m = blk.model;
     m.speed_m_s = model.speed_m_s;
+    m.travel = model.travel;
     m.inputs = model.inputs;
     m.car_labels = model.car_labels;
     m.M.resize(nb, nb);

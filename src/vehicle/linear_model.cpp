@@ -18,6 +18,10 @@ const char* ToString(TrackComponent component) {
   return "?";
 }
 
+const char* ToString(TravelDirection direction) {
+  return direction == TravelDirection::kForward ? "forward" : "backward";
+}
+
 std::complex<double> PortLinearization::DynamicStiffness(double omega) const {
   const std::complex<double> s(0.0, omega);
   std::complex<double> k = stiffness + s * damping;
@@ -44,12 +48,17 @@ int LinearTrainModel::OutputIndex(const std::string& name) const {
   return -1;
 }
 
-double LinearTrainModel::InputDelay(int input) const {
+double LinearTrainModel::DistanceBehindLead(int input) const {
   PNEUSHIELD_CHECK(input >= 0 && input < InputCount()) << "input " << input;
+  const double sign = travel == TravelDirection::kForward ? 1.0 : -1.0;
+  double lead = sign * inputs.front().x_m;
+  for (const TrackInput& in : inputs) lead = std::max(lead, sign * in.x_m);
+  return lead - sign * inputs[input].x_m;
+}
+
+double LinearTrainModel::InputDelay(int input) const {
   PNEUSHIELD_CHECK(speed_m_s > 0.0) << "speed " << speed_m_s;
-  double x_lead = inputs.front().x_m;
-  for (const TrackInput& in : inputs) x_lead = std::max(x_lead, in.x_m);
-  return (x_lead - inputs[input].x_m) / speed_m_s;
+  return DistanceBehindLead(input) / speed_m_s;
 }
 
 }  // namespace pneushield::vehicle

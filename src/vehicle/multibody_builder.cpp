@@ -189,11 +189,12 @@ void MultibodyBuilder::DeflectionRows(const Deflection& deflection, Eigen::Vecto
   }
 }
 
-LinearTrainModel MultibodyBuilder::Finalize(double speed_m_s) const {
+LinearTrainModel MultibodyBuilder::Finalize(double speed_m_s, TravelDirection travel) const {
   PNEUSHIELD_CHECK(speed_m_s > 0.0 && std::isfinite(speed_m_s)) << "speed " << speed_m_s;
   const int n = dof_count_, m = InputCount();
   LinearTrainModel model;
   model.speed_m_s = speed_m_s;
+  model.travel = travel;
   model.dofs = dofs_;
   model.inputs = inputs_;
   model.car_labels = car_labels_;
@@ -230,11 +231,14 @@ LinearTrainModel MultibodyBuilder::Finalize(double speed_m_s) const {
     model.F1.noalias() -= s.c * a * g.transpose();
   }
 
-  // Wheel-rail contact (VEHICLE.md 2), in the wheelset's own y and psi coordinates:
-  //   F_y = -2 f22 (y'/V - psi) - 2 f23 psi'/V - k_g (y - y_t)
-  //   M_z = -2 f11 b0 (b0 psi'/V + lambda (y - y_t)/r0) + 2 f23 (y'/V - psi) - 2 f33 psi'/V
+  // Wheel-rail contact (README "Assembly"), in the wheelset's own y and psi coordinates:
+  //   F_y = -2 f22 (y'/V - s psi) - 2 f23 psi'/V - k_g (y - y_t)
+  //   M_z = -2 f11 b0 (b0 psi'/V + s lambda (y - y_t)/r0) + 2 f23 (y'/V - s psi) - 2 f33 psi'/V
+  // s = +1 running forward, -1 backward: the yaw angle's share of the lateral creepage and the rolling-
+  // radius difference's share of the longitudinal one follow the wheels' rolling direction.
   // Q = Ty^T F_y + Tpsi^T M_z with y = Ty q (+ Gy u), psi = Tpsi q: a wheelset may be attached to a frame.
   const double v = speed_m_s;
+  const double s = travel == TravelDirection::kForward ? 1.0 : -1.0;
   Eigen::VectorXd ty, gy, tp, gp;
   for (const Contact& ct : contacts_) {
     ty.setZero(n);
@@ -245,14 +249,14 @@ LinearTrainModel MultibodyBuilder::Finalize(double speed_m_s) const {
     CoordinateRows(ct.body, 5, 1.0, &tp, &gp);
     PNEUSHIELD_CHECK(gy.isZero(0.0) && gp.isZero(0.0)) << bodies_[ct.body].name << ": prescribed y or psi under contact";
     const ContactLaw& L = ct.law;
-    const double kc = 2.0 * L.f11_N * L.half_contact_distance_m * L.conicity / L.wheel_radius_m;
+    const double kc = s * (2.0 * L.f11_N * L.half_contact_distance_m * L.conicity / L.wheel_radius_m);
     const double b0 = L.half_contact_distance_m;
     // Generalized force rows: Q = -(Cyy y' + Cyp psi') ... moved to the left-hand side.
     model.C.noalias() += ty * (2.0 * L.f22_N / v * ty + 2.0 * L.f23_N_m / v * tp).transpose();
-    model.K.noalias() += ty * (L.gravitational_stiffness_N_per_m * ty - 2.0 * L.f22_N * tp).transpose();
+    model.K.noalias() += ty * (L.gravitational_stiffness_N_per_m * ty - s * (2.0 * L.f22_N) * tp).transpose();
     model.C.noalias() +=
         tp * ((2.0 * L.f11_N * b0 * b0 + 2.0 * L.f33_N_m2) / v * tp - 2.0 * L.f23_N_m / v * ty).transpose();
-    model.K.noalias() += tp * (kc * ty + 2.0 * L.f23_N_m * tp).transpose();
+    model.K.noalias() += tp * (kc * ty + s * (2.0 * L.f23_N_m) * tp).transpose();
     if (ct.alignment_input >= 0) {
       model.F0.col(ct.alignment_input) += L.gravitational_stiffness_N_per_m * ty + kc * tp;
     }

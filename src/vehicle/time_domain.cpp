@@ -231,11 +231,8 @@ class TrainOde final : public sim::OdeSystem {
 InputSource SineInputs(const LinearTrainModel& model, std::vector<double> amplitudes, double frequency_Hz) {
   PNEUSHIELD_CHECK(static_cast<int>(amplitudes.size()) == model.InputCount())
       << amplitudes.size() << " amplitudes for " << model.InputCount() << " inputs";
-  double x_lead = -1e300;
-  for (const TrackInput& in : model.inputs) x_lead = std::max(x_lead, in.x_m);
   std::vector<double> delays;
-  for (const TrackInput& in : model.inputs)
-    delays.push_back(model.speed_m_s > 0 ? (x_lead - in.x_m) / model.speed_m_s : 0.0);
+  for (int i = 0; i < model.InputCount(); ++i) delays.push_back(model.InputDelay(i));
   const double w = 2.0 * kPi * frequency_Hz;
   return [amplitudes, delays, w](double t, double* u, double* ud) {
     for (std::size_t i = 0; i < amplitudes.size(); ++i) {

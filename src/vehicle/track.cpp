@@ -22,7 +22,7 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
-// VEHICLE.md 4: German high-speed spectra (rad/m; m^2/(rad/m), cross level rad^2/(rad/m)).
+// README "Track irregularities": German high-speed spectra (rad/m; m^2/(rad/m), cross level rad^2/(rad/m)).
 constexpr double kOmegaC = 0.8246, kOmegaR = 0.0206, kOmegaS = 0.4380, kGermanB = 0.75;
 struct GermanLevel {
   double av, aa;

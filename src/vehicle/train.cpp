@@ -464,7 +464,7 @@ LinearTrainModel BuildTrain(const TrainParams& params, double speed_m_s) {
     mb.AddDisplacementOutput(joint + ".dpitch", "rad", at(Axis::kPitch, 0.0, hj));
     mb.AddDisplacementOutput(joint + ".dyaw", "rad", at(Axis::kYaw, 0.0, hj));
   }
-  return mb.Finalize(speed_m_s);
+  return mb.Finalize(speed_m_s, params.travel);
 }
 
 }  // namespace pneushield::vehicle

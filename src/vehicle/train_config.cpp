@@ -44,6 +44,10 @@ TrainParams ParseTrainParams(const nlohmann::json& section, const std::string& p
   ObjectReader r(section, path);
   p.cars = r.StringArray("cars", p.cars);
   p.car_length_m = r.Number("car_length_m", p.car_length_m);
+  const std::string travel = r.String("travel_direction", ToString(p.travel));
+  if (travel == "forward") p.travel = TravelDirection::kForward;
+  else if (travel == "backward") p.travel = TravelDirection::kBackward;
+  else r.Fail("travel_direction", travel, "unknown direction (valid: forward = the first car leads, backward = the last)");
   if (auto o = r.Object("carbody")) {
     p.carbody.mass_kg = o->Number("mass_kg", p.carbody.mass_kg);
     p.carbody.inertia_kg_m2 = Fixed(*o, "inertia_kg_m2", p.carbody.inertia_kg_m2);
@@ -224,7 +228,7 @@ TrainParams ParseTrainParams(const nlohmann::json& section, const std::string& p
     if (!t.is_object()) r.Fail("track", t, "must be an object");
     p.track = t;
   }
-  r.Finish({"cars", "car_length_m", "carbody", "bogie", "wheelset", "contact", "primary", "secondary", "intercar",
+  r.Finish({"cars", "car_length_m", "travel_direction", "carbody", "bogie", "wheelset", "contact", "primary", "secondary", "intercar",
             "track"});
   std::string why;
   if (!p.IsValid(&why)) {
@@ -238,6 +242,7 @@ nlohmann::json ToJson(const TrainParams& p) {
   nlohmann::json j;
   j["cars"] = p.cars;
   j["car_length_m"] = p.car_length_m;
+  j["travel_direction"] = ToString(p.travel);
   j["carbody"] = {{"mass_kg", p.carbody.mass_kg},
                   {"inertia_kg_m2", p.carbody.inertia_kg_m2},
                   {"cg_height_m", p.carbody.cg_height_m},

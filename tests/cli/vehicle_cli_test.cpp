@@ -52,8 +52,8 @@ TEST(VehicleCli, WritesTheContractTablesAndIsIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(summary["status"], "ok");
 }
 
-// The describing function at a stroke far inside the laminar band is the small-signal law (VEHICLE.md
-// 3.2), so the frequency-domain ride must agree with the default small-signal run; at 1 mm the subunits
+// The describing function at a stroke far inside the laminar band is the small-signal law (README "The default
+// train"), so the frequency-domain ride must agree with the default small-signal run; at 1 mm the subunits
 // are several times stiffer in band and the longitudinal vibration must change.
 TEST(VehicleCli, DescribingFunctionTendsToTheSmallSignalWindshield) {
   TempDir dir;

@@ -257,6 +257,42 @@ TEST_F(PlotTest, TenCurvesHaveTenStyles) {
   }
 }
 
+TEST_F(PlotTest, GroupedBarsStandSideBySideOverNamedCategories) {
+  // Three variants' bars per category: each series shifted by its slot in a group 0.8 wide (-w, 0, +w with
+  // w = 0.8/3), boxes w wide, categories named literally on the x axis; on a log axis as the RMS plot uses.
+  PlotSpec spec;
+  spec.log_y = true;
+  spec.x_tick_labels = {{1, "T1 ax"}, {2, "T1 ay"}, {3, "M2_roll"}};
+  for (const char* label : {"TW", "DW", "dampers"})
+    spec.series.push_back({label, {1, 2, 3}, {0.3, 0.2, 0.01}, PlotSeries::Style::kBars});
+  const auto script = PlotScript(spec, dir_ / "bars.svg");
+  ASSERT_TRUE(script);
+  const std::regex bar(R"(using \(\$1 \+ ([-0-9.e]+)\):2:\(([0-9.e]+)\) with boxes)");
+  std::vector<double> offsets;
+  for (auto it = std::sregex_iterator(script->begin(), script->end(), bar); it != std::sregex_iterator(); ++it) {
+    offsets.push_back(std::stod((*it)[1].str()));
+    EXPECT_NEAR(std::stod((*it)[2].str()), 0.8 / 3, 1e-9);
+  }
+  ASSERT_EQ(offsets.size(), 3u) << *script;
+  EXPECT_NEAR(offsets[0], -0.8 / 3, 1e-9);
+  EXPECT_NEAR(offsets[1], 0.0, 1e-12);
+  EXPECT_NEAR(offsets[2], 0.8 / 3, 1e-9);
+  const auto tics = LinesStartingWith(*script, "set xtics (");
+  ASSERT_EQ(tics.size(), 1u);
+  EXPECT_NE(tics[0].find("'T1 ax' 1, 'T1 ay' 2, 'M2_roll' 3"), std::string::npos) << tics[0];
+  EXPECT_NE(tics[0].find("noenhanced"), std::string::npos);
+  // A plot without categories goes back to numeric tics (one gnuplot session draws many plots).
+  const auto lines = PlotScript(Sample(), dir_ / "p.svg");
+  ASSERT_TRUE(lines);
+  EXPECT_EQ(LinesStartingWith(*lines, "set xtics autofreq").size(), 1u);
+
+  if (!HaveGnuplot()) GTEST_SKIP() << "gnuplot not installed";
+  ASSERT_FALSE(RenderPlot(spec, dir_ / "bars.svg"));
+  const std::string svg = ReadAll(dir_ / "bars.svg");
+  EXPECT_NE(svg.find("M2_roll"), std::string::npos);
+  EXPECT_NE(svg.find("dampers"), std::string::npos);
+}
+
 TEST_F(PlotTest, ParameterAxisLabelsAreReadable) {
   EXPECT_EQ(DisplayOf("aux_volume_m3").AxisLabel(), "auxiliary volume Vb [L]");
   EXPECT_EQ(DisplayOf("aux_volume_m3").scale, 1e3);  // 1 m³ = 1000 L

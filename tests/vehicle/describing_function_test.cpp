@@ -12,7 +12,7 @@ namespace pneushield::vehicle {
 namespace {
 
 TEST(DescribingFunction, SmallStrokeTendsToTheZenerLinearization) {
-  // At 1 um the pressure swing (~50 Pa) stays in the laminar band: DESIGN.md 1.1 says the periodic
+  // At 1 um the pressure swing (~50 Pa) stays in the laminar band: README "Small-signal (Zener) result" says the periodic
   // steady state reproduces the Zener K* to ~1e-5; allow 1e-4 for the loop's sampling and tolerances.
   constexpr double kSmallSignal = 1e-4;
   const TrainParams p;
@@ -37,7 +37,7 @@ TEST(DescribingFunction, SmallStrokeTendsToTheZenerLinearization) {
 }
 
 TEST(DescribingFunction, FiniteStrokeMatchesTheIndependentReference) {
-  // DESIGN.md 6, sizing example at X = 1 mm: K' = 0.5095 MN/m, C_eq = 80.52 kN s/m at 1 Hz and
+  // README "Finite-stroke reference", sizing example at X = 1 mm: K' = 0.5095 MN/m, C_eq = 80.52 kN s/m at 1 Hz and
   // 0.9452 MN/m, 35.83 kN s/m at 2 Hz (two scipy models agree to 3-4 digits): 0.3 %.
   constexpr double kReference = 3e-3;
   DescribingFunctionOptions o;

@@ -73,7 +73,7 @@ TEST(EigenAnalysis, RigidBogieKinematicFrequency) {
 
 TEST(EigenAnalysis, CarbodyOnHeldFramesBounceAndYawAreUncoupled) {
   // Symmetric air springs decouple bounce (z) and yaw (psi, kx at +-1.23 and ky at +-l2); undamped,
-  // their eigenfrequencies are sqrt(K_ii/M_ii)/(2 pi): 0.80 and 0.92 Hz (VEHICLE.md 7).
+  // their eigenfrequencies are sqrt(K_ii/M_ii)/(2 pi): 0.80 and 0.92 Hz (README "Checks").
   MultibodyBuilder mb;
   const int c = mb.AddBody("T1.carbody", 0, 40840, V3(110.2e3, 1666e3, 1572.2e3), V3(0, 0, 1.52),
                            {Axis::kX, Axis::kY, Axis::kZ, Axis::kRoll, Axis::kPitch, Axis::kYaw});

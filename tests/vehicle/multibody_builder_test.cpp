@@ -1,4 +1,4 @@
-// The linear multibody assembler against hand-computed matrices (VEHICLE.md 1-2).
+// The linear multibody assembler against hand-computed matrices (README "Assembly").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,7 +96,7 @@ TEST(MultibodyBuilder, OutputMapsIncludePrescribedMotion) {
 }
 
 TEST(MultibodyBuilder, CarbodyOnHeldBogiesWithAirSpringsOnly) {
-  // VEHICLE.md 7: uncoupled sqrt(K_ii/M_ii)/(2 pi) of the default carbody on its air springs:
+  // README "Checks": uncoupled sqrt(K_ii/M_ii)/(2 pi) of the default carbody on its air springs:
   // lateral 0.65, bounce 0.80, pitch 1.10, yaw 0.92 Hz (two decimals: tolerance 0.005 Hz).
   constexpr double kTwoDecimals = 0.005;
   MultibodyBuilder mb;

@@ -1,4 +1,4 @@
-// Sperling, windowed ride and Welch against closed forms: the published check values of VEHICLE.md 5.1,
+// Sperling, windowed ride and Welch against closed forms: the published check values of README "Ride indices of measured car-body accelerations",
 // the classical single-sine form, the exact three-line periodogram of a Hann-windowed sine, Parseval.
 #include <gtest/gtest.h>
 
@@ -27,7 +27,7 @@ std::vector<double> Sine(double peak, double f, double rate, double duration_s, 
 }
 
 TEST(Sperling, PublishedCheckValuesOfAOneHertzVerticalSine) {
-  // VEHICLE.md 5.1: 1 m/s^2 at 1 Hz vertical gives 3.21 spectral, 3.19 classical (quoted to 2 decimals).
+  // README "Ride indices of measured car-body accelerations": 1 m/s^2 at 1 Hz vertical gives 3.21 spectral, 3.19 classical (quoted to 2 decimals).
   const Spectrum line = LineSpectrum(1.0, 1.0, 0.01, 50.0);
   EXPECT_NEAR(SperlingFromPsd(line.f_Hz, line.psd, RideDirection::kVertical), 3.21, 0.005);
   EXPECT_NEAR(SperlingClassicalSine(1.0, 1.0, RideDirection::kVertical), 3.19, 0.005);

@@ -126,7 +126,7 @@ TEST(TimeDomain, LinearisedPortAndDifferenceJacobianGiveTheSameClosedForm) {
   }
 }
 
-// Independent small-signal (Zener) modulus of a sealed subunit (DESIGN.md 1.1), written out here.
+// Independent small-signal (Zener) modulus of a sealed subunit (README "Small-signal (Zener) result"), written out here.
 Complex ZenerModulus(const SubunitParams& p, const Ambient& amb, double omega) {
   const double r_gas = 287.05, kappa = 1.4;
   const double p0 = amb.pressure_Pa + p.charge_gauge_pressure_Pa;

@@ -28,7 +28,7 @@ double LogTrapezoid(F f, double a, double b, int n) {
 }
 
 TEST(GermanSpectrum, ValuesByHand) {
-  // From VEHICLE.md 4 with Oc 0.8246, Or 0.0206, Os 0.4380, b 0.75, evaluated by hand (double precision).
+  // From README "Track irregularities" with Oc 0.8246, Or 0.0206, Os 0.4380, b 0.75, evaluated by hand (double precision).
   const TrackSpectrum high = TrackSpectrum::German(true), low = TrackSpectrum::German(false);
   EXPECT_EQ(high.kind(), TrackSpectrumKind::kGermanHigh);
   EXPECT_EQ(low.kind(), TrackSpectrumKind::kGermanLow);

@@ -1,4 +1,4 @@
-// Strict parsing of the `vehicle` section (VEHICLE.md 6) and its resolved form.
+// Strict parsing of the `vehicle` section (README "Vehicle" keys) and its resolved form.
 #include <gtest/gtest.h>
 
 #include "pneushield/core/error.hpp"
@@ -21,6 +21,7 @@ TEST(TrainConfig, EmptySectionIsTheDefaultAndResolvesWithEveryKey) {
   const nlohmann::json resolved = ToJson(p);
   EXPECT_EQ(resolved, ToJson(TrainParams{}));
   EXPECT_EQ(resolved["intercar"]["element"], "none");
+  EXPECT_EQ(resolved["travel_direction"], "forward");
   EXPECT_TRUE(resolved["intercar"]["joint_lever_m"].is_null());
   EXPECT_EQ(resolved["track"]["spectrum"], "german_high");
   EXPECT_DOUBLE_EQ(resolved["carbody"]["mass_kg"].get<double>(), 40840.0);
@@ -29,7 +30,7 @@ TEST(TrainConfig, EmptySectionIsTheDefaultAndResolvesWithEveryKey) {
 
 TEST(TrainConfig, ReReadingTheResolvedSectionGivesTheSameParams) {
   const nlohmann::json section = nlohmann::json::parse(R"({
-    "cars": ["T", "M", "M", "T"], "car_length_m": 24.5,
+    "cars": ["T", "M", "M", "T"], "car_length_m": 24.5, "travel_direction": "backward",
     "bogie": {"motor_scale_inertia": false, "semi_distance_m": 8.5},
     "contact": {"conicity": 0.15, "f23_N_m": 1200, "gravitational_stiffness": true},
     "primary": {"vertical_damper": {"series_k_N_per_m": 5e6}},
@@ -44,6 +45,7 @@ TEST(TrainConfig, ReReadingTheResolvedSectionGivesTheSameParams) {
   })");
   const TrainParams p = ParseTrainParams(section);
   EXPECT_EQ(p.cars.size(), 4u);
+  EXPECT_EQ(p.travel, TravelDirection::kBackward);
   EXPECT_EQ(*p.intercar.joint_lever_m, 13.0);
   EXPECT_EQ(p.intercar.element, IntercarElement::kWindshield);
   EXPECT_EQ(p.intercar.windshield.subunit.refill_time_constant_s, 20.0);
@@ -59,6 +61,9 @@ TEST(TrainConfig, ReReadingTheResolvedSectionGivesTheSameParams) {
 
 TEST(TrainConfig, BadInputGivesTheExactMessage) {
   EXPECT_EQ(ErrorOf({{"carbody", {{"mass_kg", -1}}}}), "vehicle.carbody.mass_kg = -1: must be > 0");
+  EXPECT_EQ(ErrorOf({{"travel_direction", "sideways"}}),
+            "vehicle.travel_direction = \"sideways\": unknown direction (valid: forward = the first car leads, "
+            "backward = the last)");
   EXPECT_EQ(ErrorOf({{"intercar", {{"element", "magnets"}}}}),
             "vehicle.intercar.element = \"magnets\": unknown element (valid: none, linear_windshield, windshield, "
             "dampers)");

@@ -1,5 +1,5 @@
-// The default train (VEHICLE.md 3) and its inter-car elements against hand-derived structure and the
-// closed forms of DESIGN.md 1.1.
+// The default train (README "The default train") and its inter-car elements against hand-derived structure and the
+// closed forms of README "Small-signal (Zener) result".
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,7 +82,7 @@ TEST(Train, GravitationalStiffnessUsesTheAxleLoad) {
 }
 
 TEST(Train, LinearWindshieldEqualsTheGangwayElement) {
-  // VEHICLE.md 7: two x links at (+-e, h_j) with K/2, C/2 equal kx = K, cx = C, kyaw = K e^2,
+  // README "Checks": two x links at (+-e, h_j) with K/2, C/2 equal kx = K, cx = C, kyaw = K e^2,
   // cyaw = C e^2. The sums differ only in the order of floating-point additions.
   constexpr double kRoundOff = 1e-12;
   const double K = 3.0e6, C = 150e3, e = 1.2;
@@ -132,7 +132,7 @@ TEST(Train, WindshieldStrokeIsTheApproachOfTheCarEnds) {
 }
 
 TEST(Train, SubunitLinearizationIsTheZenerClosedForm) {
-  // DESIGN.md 1.1 with G0 written out from the orifice law (laminar band at r_lam):
+  // README "Small-signal (Zener) result" with G0 written out from the orifice law (laminar band at r_lam):
   // G0 = Cd A Psi(r_lam) / (sqrt(R T0) (1 - r_lam)), Psi(r) = sqrt(2k/(k-1) (r^(2/k) - r^((k+1)/k))).
   // The state-space realisation must reproduce K*(w) to round-off (1e-10 relative).
   constexpr double kRoundOff = 1e-10;

@@ -1,6 +1,6 @@
 #pragma once
 // `pneushield ride --out DIR FILE... [--set data.columns=[...]] [--set output.plots=false]`: ride comfort of line-test acceleration
-// records (VEHICLE.md 5.1 and 6). Per file and channel: Sperling W and RMS per non-overlapping 5-s window
+// records (README "Ride indices of measured car-body accelerations"). Per file and channel: Sperling W and RMS per non-overlapping 5-s window
 // (ride.csv), their maximum and mean and the EN 12299 weighted 95th-percentile RMS (ride_summary.csv),
 // N_MV for records with a channel in each direction (comfort.csv), Welch spectra (spectra.csv), plots, summary.json,
 // config.resolved.json and provenance.json. Bad input: InputError naming file:line or the key, nothing

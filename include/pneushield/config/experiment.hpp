@@ -47,7 +47,7 @@ struct ExperimentConfig {
   std::vector<Variant> variants;
   // Sections owned by other modules, validated by them (data, fit, design, explore).
   nlohmann::json data, fit, design, explore, simulate;
-  nlohmann::json vehicle, analysis;  // kind vehicle (VEHICLE.md 6), validated by the vehicle job
+  nlohmann::json vehicle, analysis;  // kind vehicle (README "Vehicle" keys), validated by the vehicle job
   nlohmann::json raw;  // after --set overrides, before defaults
   std::filesystem::path source;  // config file, empty for in-memory configs
 

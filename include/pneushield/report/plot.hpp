@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pneushield {
@@ -16,7 +17,9 @@ namespace pneushield {
 struct PlotSeries {
   std::string title;
   std::vector<double> x, y;  // same length (PNEUSHIELD_CHECK); non-finite values are gaps
-  enum class Style { kLines, kPoints, kLinesPoints } style = Style::kLines;
+  // kBars: filled boxes from y = 0 (from the bottom of a log axis); several bar series at the same x stand
+  // side by side in one group of width 0.8 (a grouped bar chart; x = 1, 2, ... for categories).
+  enum class Style { kLines, kPoints, kLinesPoints, kBars } style = Style::kLines;
   bool faint = false;    // thin light grey, no key entry, drawn beneath the others (e.g. raw cycles)
   // Colour-blind-safe palette colour, then dash and point shape beyond the palette, so that up to
   // 35 style indices look different; series given the same index share a look. -1 = the next index.
@@ -27,6 +30,8 @@ struct PlotSpec {
   std::string title, x_label, y_label;
   bool log_x = false, log_y = false;
   std::vector<PlotSeries> series;
+  // Named x tics (category labels, shown literally and rotated) replacing the numeric ones; empty: numeric.
+  std::vector<std::pair<double, std::string>> x_tick_labels;
 };
 
 struct HeatmapSpec {

@@ -2,7 +2,7 @@
 // Describing function K*(f, X) of one windshield subunit at stroke amplitude X: the first-harmonic
 // stiffness K' + i K'' of its periodic steady state (Device::RespondSinusoid) on a coarse log grid,
 // interpolated (linearly in log f, Re and Im separately; held constant beyond the grid). The frequency
-// domain uses it in place of the small-signal linearisation (VEHICLE.md 3.2).
+// domain uses it in place of the small-signal linearisation (README "The default train").
 #include <complex>
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Eigenvalue analysis of the finalized train model (VEHICLE.md 5): the first-order system in
+// Eigenvalue analysis of the finalized train model (README "Eigenvalues"): the first-order system in
 // x = [q, q', port internal states], every mode with its frequency, damping ratio, dominant DOF and
 // lateral share, the least-damped lateral mode and the critical speed. Dense Eigen throughout (a few
 // hundred states at most).

@@ -1,5 +1,5 @@
 #pragma once
-// Frequency-domain response of the finalized train to uncorrelated track components (VEHICLE.md 5):
+// Frequency-domain response of the finalized train to uncorrelated track components (README "Frequency domain"):
 //   G_y(f) = sum_k |H_k(f)|^2 G_k(f),  H_k(f) = sum_j H_{y,u(j,k)}(jw) exp(-jw tau_j)
 // with tau_j the delay of wheelset j behind the leading one. Two paths: modal (eigendecomposition of each
 // decoupled block's first-order system, reused over all frequencies; delays applied as dense products over

@@ -22,6 +22,12 @@
 namespace pneushield::vehicle {
 
 enum class TrackComponent { kAlignment = 0, kVertical = 1, kCrossLevel = 2 };
+
+// Which end of the train leads. The body axes stay fixed to the train (x toward the first car); running
+// backward, the last car leads: the creep laws' terms odd in V change sign and the track reaches the
+// rearmost wheelset first.
+enum class TravelDirection { kForward = 1, kBackward = -1 };
+const char* ToString(TravelDirection direction);  // "forward", "backward"
 const char* ToString(TrackComponent component);  // "alignment", "vertical", "cross_level"
 
 // Small-deflection law of a port:  F = stiffness*d + damping*d' + C z,  z' = A z + B d'.
@@ -93,7 +99,10 @@ struct LinearTrainModel {
   int InputCount() const { return static_cast<int>(inputs.size()); }
   int DofIndex(const std::string& name) const;        // -1 when absent
   int OutputIndex(const std::string& name) const;     // -1 when absent
-  // Delay of input i behind the train's leading wheelset: (x_lead - x_i)/V.
+  TravelDirection travel = TravelDirection::kForward;
+  // Distance of input i's wheelset behind the train's leading wheelset (>= 0), in the direction of travel.
+  double DistanceBehindLead(int input) const;
+  // Delay of input i behind the train's leading wheelset: DistanceBehindLead(i)/V.
   double InputDelay(int input) const;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// A small linear multibody assembler for rigid bodies in small motion on straight track (VEHICLE.md 1-2).
+// A small linear multibody assembler for rigid bodies in small motion on straight track (README "Assembly").
 // Declare bodies (with the subset of their six coordinates that are DOFs), track inputs, prescribed
 // body motions, links, rotational elements, wheel-rail contacts, ports and outputs; Finalize(speed)
 // assembles the immutable LinearTrainModel. Declaration order is free: matrices are built at Finalize.
@@ -75,7 +75,7 @@ class MultibodyBuilder {
   void AddMaxwell(const std::string& name, const Deflection& deflection, const MaxwellDamperParams& params,
                   bool lateral);
   // Linear Kalker creep with equivalent conicity on a wheelset body whose y and psi move (own DOFs or
-  // attached to a body that has them) (VEHICLE.md 2).
+  // attached to a body that has them) (README "Assembly").
   void AddWheelRailContact(int wheelset_body, const ContactLaw& law, int alignment_input);
 
   // Outputs. Acceleration of a point along a translation axis, or a body's angular acceleration.
@@ -87,8 +87,9 @@ class MultibodyBuilder {
   int DofCount() const { return dof_count_; }
   int InputCount() const { return static_cast<int>(inputs_.size()); }
 
-  // Assembles the model at speed V (> 0: creep terms are divided by V).
-  LinearTrainModel Finalize(double speed_m_s) const;
+  // Assembles the model at speed V (> 0: creep terms are divided by V), running forward (the first car
+  // leading) or backward.
+  LinearTrainModel Finalize(double speed_m_s, TravelDirection travel = TravelDirection::kForward) const;
 
   // Row vectors of a deflection: d = a.q + g.u (sizes DofCount(), InputCount()).
   void DeflectionRows(const Deflection& deflection, Eigen::VectorXd* a, Eigen::VectorXd* g) const;

@@ -1,5 +1,5 @@
 #pragma once
-// Ride indices of acceleration signals and spectra (VEHICLE.md 5.1): Sperling W in its spectral form
+// Ride indices of acceleration signals and spectra (README "Ride indices of measured car-body accelerations"): Sperling W in its spectral form
 // (GB/T 5599: B(f)-weighted one-sided PSD over 0.5-40 Hz) and its classical single-sine form, per-window
 // Sperling and RMS of time signals, Welch spectra, and EN 12299 mean comfort N_MV.
 #include <complex>
@@ -10,7 +10,7 @@ namespace pneushield::vehicle {
 enum class RideDirection { kLateral, kVertical, kLongitudinal };
 const char* ToString(RideDirection direction);  // "lateral", "vertical", "longitudinal"
 
-// B(f) of VEHICLE.md 5.1: B_s vertical, B_w = 1.25 B_s lateral; NaN for longitudinal (no Sperling).
+// B(f) of README "Ride indices of measured car-body accelerations": B_s vertical, B_w = 1.25 B_s lateral; NaN for longitudinal (no Sperling).
 double SperlingWeight(RideDirection direction, double f_Hz);
 // W = [ integral_{0.5}^{40} B^2 * 2 G * 1e4 df ]^(1/6.67), G one-sided in (m/s^2)^2/Hz on an ascending
 // grid; the trapezoid rule on the grid, clipped to 0.5-40 Hz (the integrand is linear between grid

@@ -1,11 +1,11 @@
 #pragma once
-// Track irregularity spectra and synthesised profiles (VEHICLE.md 4).
+// Track irregularity spectra and synthesised profiles (README "Track irregularities").
 //
 // Spectra are ONE-SIDED densities over the angular spatial frequency Omega >= 0 [rad/m]: alignment and
 // vertical profile in m^2/(rad/m), cross level (the angle phi_t, positive = left rail higher) in
 // rad^2/(rad/m). The variance of a component is the integral of Spatial over Omega >= 0.
 //
-//   german_low / german_high  the German high-speed spectra with the constants of VEHICLE.md 4;
+//   german_low / german_high  the German high-speed spectra with the constants of README "Track irregularities";
 //   tbt3352                   TB/T 3352-2014 (Chinese ballastless track, 300-350 km/h), defined on its
 //                             published band of wavelengths 2-200 m (zero outside); its cross level, a
 //                             rail height difference, becomes an angle over the 1.5 m contact spacing;
@@ -61,7 +61,7 @@ struct TrackSection {
   std::uint64_t seed = 1;
 };
 
-// Strict (ObjectReader): keys spectrum, table_file, components, seed (VEHICLE.md 6 vehicle.track).
+// Strict (ObjectReader): keys spectrum, table_file, components, seed (README "Track irregularities").
 TrackSection ParseTrackSection(const nlohmann::json& section, const std::string& path);
 nlohmann::json ToJson(const TrackSection& track);
 TrackSpectrum MakeSpectrum(const TrackSection& track);  // reads the table file for "table"

@@ -1,5 +1,5 @@
 #pragma once
-// The default train of VEHICLE.md 3 (a CRH380A-like three-car set) built from plain parameters by loops
+// The default train of README "The default train" (a CRH380A-like three-car set) built from plain parameters by loops
 // over cars, bogies and wheelsets; a motor car differs from a trailer only by parameters.
 #include <array>
 #include <nlohmann/json.hpp>
@@ -143,6 +143,7 @@ struct IntercarParams {
 struct TrainParams {
   std::vector<std::string> cars = {"T", "M", "T"};
   double car_length_m = 25.0;
+  TravelDirection travel = TravelDirection::kForward;  // kBackward: the last car leads
   CarbodyParams carbody;
   BogieParams bogie;
   WheelsetParams wheelset;
@@ -158,7 +159,7 @@ struct TrainParams {
 
 constexpr double kGravity_m_s2 = 9.81;
 
-// Small-signal linearisation of one subunit (DESIGN.md 1.1): sealed, a Zener element (spring K_lo plus a
+// Small-signal linearisation of one subunit (README "Small-signal (Zener) result"): sealed, a Zener element (spring K_lo plus a
 // Maxwell branch K_hi - K_lo with c = (K_hi - K_lo) tau); with refill, the two-chamber linear network whose
 // dynamic stiffness is the refill formula (states: chamber pressure deviations scaled to deflections).
 PortLinearization SubunitLinearization(const Subunit& subunit);

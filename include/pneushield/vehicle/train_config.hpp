@@ -1,5 +1,5 @@
 #pragma once
-// The `vehicle` config section (VEHICLE.md 6), read strictly into TrainParams, and back.
+// The `vehicle` config section (README "Vehicle" keys), read strictly into TrainParams, and back.
 #include <nlohmann/json.hpp>
 #include <string>
 
