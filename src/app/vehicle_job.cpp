@@ -323,6 +323,25 @@ double Lookup(const std::map<std::string, double>& m, const std::string& key) {
   return it == m.end() ? NAN : it->second;
 }
 
+// Where the Sperling integrand B(f)^2 G(f) of a channel's spectrum peaks in 0.5-40 Hz: the band the index
+// comes from. NaN when the channel has no spectrum.
+double SperlingPeak(const std::map<std::string, vehicle::Spectrum>& spectra, const std::string& channel) {
+  const auto it = spectra.find(channel);
+  if (it == spectra.end()) return NAN;
+  const RideDirection direction = DirectionOf(channel);
+  double peak = -1.0, peak_f = NAN;
+  for (std::size_t i = 0; i < it->second.f_Hz.size(); ++i) {
+    const double f = it->second.f_Hz[i];
+    if (f < 0.5 || f > 40.0) continue;
+    const double weight = vehicle::SperlingWeight(direction, f);
+    if (weight * weight * it->second.psd[i] > peak) {
+      peak = weight * weight * it->second.psd[i];
+      peak_f = f;
+    }
+  }
+  return peak_f;
+}
+
 // Missing values are empty cells (a NaN would not compare equal to itself when runs are reproduced).
 TableCell Cell(double value) { return std::isfinite(value) ? TableCell(value) : TableCell(std::string()); }
 
@@ -409,7 +428,8 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   Table comparison = make({"variant", "speed_km_h", "car", "direction", "sperling_frequency_domain",
                            "sperling_time_domain_max", "rms_ay_frequency_domain", "rms_az_frequency_domain",
                            "rms_ay_time_domain_max_5s", "rms_az_time_domain_max_5s", "least_damped_zeta",
-                           "critical_speed_km_h", "max_subunit_stroke_m"});
+                           "critical_speed_km_h", "max_subunit_stroke_m", "sperling_peak_f_Hz_frequency_domain",
+                           "sperling_peak_f_Hz_time_domain", "carbody_mode_f_Hz", "carbody_mode_zeta"});
   nlohmann::json failures = nlohmann::json::array();
   const auto sperling_channels = SperlingChannels(cars);
   const auto rms_channels = RmsChannels(cars);
@@ -491,7 +511,10 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
         comparison.AddRow({v.label, c.speed_km_h, car, std::string(d == 0 ? "lateral" : "vertical"),
                            Cell(Lookup(c.fd.sperling, ch)), Cell(Lookup(c.td_sperling_max, ch)), Cell(Lookup(c.fd.rms, ay)),
                            Cell(Lookup(c.fd.rms, az)), Cell(Lookup(c.td_rms_max, ay)), Cell(Lookup(c.td_rms_max, az)),
-                           Cell(v.analysis.eigen.enabled ? c.eigen.least.zeta : NAN), crit_cell, c.max_stroke_m});
+                           Cell(v.analysis.eigen.enabled ? c.eigen.least.zeta : NAN), crit_cell, c.max_stroke_m,
+                           Cell(SperlingPeak(c.fd.psd, ch)), Cell(SperlingPeak(c.td_spectra, ch)),
+                           Cell(v.analysis.eigen.enabled ? c.eigen.carbody.f_Hz : NAN),
+                           Cell(v.analysis.eigen.enabled ? c.eigen.carbody.zeta : NAN)});
       }
   }
 

@@ -52,6 +52,12 @@ EigenSummary Eigen(const vehicle::LinearTrainModel& model) {
     out.least.zeta = NAN;
     out.least.f_Hz = NAN;
   }
+  out.carbody.zeta = NAN;
+  out.carbody.f_Hz = NAN;
+  for (const Mode& m : out.modes)
+    if (m.f_Hz >= kCarbodyBandLow_Hz && m.f_Hz <= kCarbodyBandHigh_Hz && m.lateral_share >= 0.5 &&
+        !(m.zeta >= out.carbody.zeta))
+      out.carbody = m;
   return out;
 }
 

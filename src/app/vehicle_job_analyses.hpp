@@ -22,7 +22,11 @@ struct Mode {
 struct EigenSummary {
   std::vector<Mode> modes;  // oscillatory modes (Im s > 0) and real ones, sorted by frequency
   Mode least;               // least-damped lateral mode (README "Eigenvalues")
+  // Least-damped lateral mode in the car-body band (0.5-3 Hz, lateral share >= 0.5): the car-body hunting
+  // candidate, which `least` (no upper frequency limit) usually is not. NaN f and zeta when there is none.
+  Mode carbody;
 };
+constexpr double kCarbodyBandLow_Hz = 0.5, kCarbodyBandHigh_Hz = 3.0;
 
 EigenSummary Eigen(const vehicle::LinearTrainModel& model);
 // Lowest speed (m/s) where the least-damped lateral mode's damping ratio crosses 0; empty if stable up to

@@ -52,6 +52,60 @@ TEST(VehicleCli, WritesTheContractTablesAndIsIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(summary["status"], "ok");
 }
 
+// comparison.csv's car-body mode is the least-damped lateral mode of eigen.csv in 0.5-3 Hz, and its
+// Sperling band the peak of B(f)^2 G(f) over psd.csv, with B written out here (spectral Sperling weighting).
+TEST(VehicleCli, ComparisonNamesTheCarbodyModeAndTheSperlingBand) {
+  TempDir dir;
+  nlohmann::json c = SmallConfig();
+  c["analysis"]["eigen"] = {{"enabled", true}, {"critical_speed_max_km_h", 100}};
+  c["analysis"]["time_domain"]["enabled"] = false;
+  c["variants"] = {{{"label", "TW"}, {"set", {{"vehicle.contact.conicity", 0.05}}}}};
+  const auto file = dir.WriteJson("c.json", c);
+  const auto r = RunCli({"vehicle", "--config", file.string(), "--out", (dir.path() / "a").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto number = [](const TableCell& cell) { return std::get<double>(cell); };
+  const Table eigen = ReadCsvFile(dir.path() / "a/tw/eigen.csv");
+  double zeta = 1e300, f = NAN;
+  for (const auto& row : eigen.rows) {
+    const double fr = number(row[eigen.ColumnIndex("f_Hz")]), z = number(row[eigen.ColumnIndex("zeta")]);
+    if (fr >= 0.5 && fr <= 3.0 && number(row[eigen.ColumnIndex("lateral_share")]) >= 0.5 && z < zeta) {
+      zeta = z;
+      f = fr;
+    }
+  }
+  ASSERT_LT(zeta, 1.0) << "no lateral car-body mode in 0.5-3 Hz";
+  const Table psd = ReadCsvFile(dir.path() / "a/tw/psd.csv");
+  double peak = -1, peak_f = NAN;
+  for (const auto& row : psd.rows) {
+    if (std::get<std::string>(row[psd.ColumnIndex("channel")]) != "M2.floor_centre.ay" ||
+        std::get<std::string>(row[psd.ColumnIndex("method")]) != "frequency_domain")
+      continue;
+    const double fr = number(row[psd.ColumnIndex("f_Hz")]);
+    if (fr < 0.5 || fr > 40) continue;
+    const double bs = 0.588 * std::sqrt((1.911 * fr * fr + std::pow(0.25 * fr * fr, 2)) /
+                                        (std::pow(1 - 0.2777 * fr * fr, 2) + std::pow(1.563 * fr - 0.0368 * fr * fr * fr, 2)));
+    const double integrand = std::pow(1.25 * bs, 2) * number(row[psd.ColumnIndex("psd")]);
+    if (integrand > peak) {
+      peak = integrand;
+      peak_f = fr;
+    }
+  }
+  ASSERT_GT(peak, 0.0);
+  const Table cmp = ReadCsvFile(dir.path() / "a/comparison.csv");
+  int checked = 0;
+  for (const auto& row : cmp.rows) {
+    EXPECT_DOUBLE_EQ(number(row[cmp.ColumnIndex("carbody_mode_zeta")]), zeta);
+    EXPECT_DOUBLE_EQ(number(row[cmp.ColumnIndex("carbody_mode_f_Hz")]), f);
+    if (std::get<std::string>(row[cmp.ColumnIndex("car")]) == "M2" &&
+        std::get<std::string>(row[cmp.ColumnIndex("direction")]) == "lateral") {
+      EXPECT_DOUBLE_EQ(number(row[cmp.ColumnIndex("sperling_peak_f_Hz_frequency_domain")]), peak_f);
+      EXPECT_EQ(std::get<std::string>(row[cmp.ColumnIndex("sperling_peak_f_Hz_time_domain")]), "");  // no time domain
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 1);
+}
+
 // The describing function at a stroke far inside the laminar band is the small-signal law (README "The default
 // train"), so the frequency-domain ride must agree with the default small-signal run; at 1 mm the subunits
 // are several times stiffer in band and the longitudinal vibration must change.
