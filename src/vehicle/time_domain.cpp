@@ -232,7 +232,8 @@ InputSource SineInputs(const LinearTrainModel& model, std::vector<double> amplit
   PNEUSHIELD_CHECK(static_cast<int>(amplitudes.size()) == model.InputCount())
       << amplitudes.size() << " amplitudes for " << model.InputCount() << " inputs";
   std::vector<double> delays;
-  for (int i = 0; i < model.InputCount(); ++i) delays.push_back(model.InputDelay(i));
+  // A hand-built model at rest (V = 0) has no travel: every input in phase.
+  for (int i = 0; i < model.InputCount(); ++i) delays.push_back(model.speed_m_s > 0 ? model.InputDelay(i) : 0.0);
   const double w = 2.0 * kPi * frequency_Hz;
   return [amplitudes, delays, w](double t, double* u, double* ud) {
     for (std::size_t i = 0; i < amplitudes.size(); ++i) {
