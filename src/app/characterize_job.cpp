@@ -135,34 +135,42 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
   return one;
 }
 
+// The experiments to characterize: the config itself, or each variant's overrides merged over it
+// (labels[k] is "" without variants). Throws InputError naming the variant.
+std::vector<ExperimentConfig> CharacterizeRuns(const ExperimentConfig& config, std::vector<std::string>* labels) {
+  std::vector<ExperimentConfig> runs;
+  if (config.variants.empty()) {
+    runs.push_back(config);
+    labels->push_back("");
+  } else {
+    for (const Variant& v : config.variants) {
+      try {
+        runs.push_back(ParseExperiment(VariantConfig(config, v), config.source));
+      } catch (const InputError& error) {
+        throw InputError("variants[" + v.label + "]: " + error.what());
+      }
+      labels->push_back(v.label);
+    }
+  }
+  return runs;
+}
+
 }  // namespace
 
+void ValidateCharacterizeJob(const ExperimentConfig& config) {
+  std::vector<std::string> labels;
+  (void)CharacterizeRuns(config, &labels);
+}
+
 int RunCharacterizeJob(const ExperimentConfig& config, const RunContext& context) {
+  std::vector<std::string> labels;
+  const std::vector<ExperimentConfig> runs = CharacterizeRuns(config, &labels);
   StagedOutput staged(context.out_dir);
   const OutputDirectory& out = staged.staging();
   PlotCollector plots(out, config.output.plots);
   nlohmann::json summary = {{"kind", "characterize"}, {"name", config.name}, {"metric_definitions", MetricDefinitions()}};
   std::ostream& log = LogStream(context);
   int failures = 0;
-
-  std::vector<ExperimentConfig> runs;
-  std::vector<std::string> labels;
-  if (config.variants.empty()) {
-    runs.push_back(config);
-    labels.push_back("");
-  } else {
-    for (const Variant& v : config.variants) {
-      nlohmann::json merged = config.raw;
-      merged.erase("variants");
-      merged.merge_patch(v.overrides);
-      try {
-        runs.push_back(ParseExperiment(merged, config.source));
-      } catch (const InputError& error) {
-        throw InputError("variants[" + v.label + "]: " + error.what());
-      }
-      labels.push_back(v.label);
-    }
-  }
   std::size_t total = 0;
   for (const auto& run : runs) total += run.excitation.frequencies_Hz.size() * run.excitation.amplitudes.size();
   ProgressReporter progress("characterize", total, context.progress);

@@ -203,6 +203,8 @@ void Plot(PlotCollector& plots, const DesignSearchResult& r, const DesignProblem
 
 }  // namespace
 
+void ValidateDesignJob(const ExperimentConfig& config) { (void)ParseDesignConfig(config); }
+
 int RunDesignJob(const ExperimentConfig& config, const RunContext& context) {
   const auto t0 = std::chrono::steady_clock::now();
   const DesignConfig design = ParseDesignConfig(config);

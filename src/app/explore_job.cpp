@@ -118,6 +118,8 @@ ShardFolder ReadShardFolder(const fs::path& dir) {
 
 }  // namespace
 
+void ValidateExploreJob(const ExperimentConfig& config) { (void)ParseExploreSpec(config); }
+
 int RunExploreJob(const ExperimentConfig& config, const RunContext& context) {
   const Shard shard = context.shard ? ParseShard(*context.shard) : Shard{};
   ExploreSpec spec = ParseExploreSpec(config);

@@ -151,12 +151,21 @@ std::string Rounded(double value) {
   return buffer;
 }
 
+DataSection FitData(const ExperimentConfig& config) {
+  if (config.data.is_null()) throw InputError("data: required for kind \"fit\" (data.files lists the measurement CSVs)");
+  return ParseDataSection(config.data, "data");
+}
+
 }  // namespace
+
+void ValidateFitJob(const ExperimentConfig& config) {
+  (void)ParseFitSpec(config);
+  (void)FitData(config);
+}
 
 int RunFitJob(const ExperimentConfig& config, const RunContext& context) {
   FitSpec spec = ParseFitSpec(config);
-  if (config.data.is_null()) throw InputError("data: required for kind \"fit\" (data.files lists the measurement CSVs)");
-  const DataSection data = ParseDataSection(config.data, "data");
+  const DataSection data = FitData(config);
   spec.options.threads = context.threads;
   const Device device = config.MakeDevice();
 

@@ -33,11 +33,17 @@ std::vector<std::vector<std::size_t>> AmplitudeGroups(const std::vector<Preproce
   return groups;
 }
 
+DataSection LoopsData(const ExperimentConfig& config) {
+  if (config.data.is_null()) throw InputError("data: required for kind \"loops\" (data.files lists the CSV files)");
+  return ParseDataSection(config.data, "data");
+}
+
 }  // namespace
 
+void ValidateLoopsJob(const ExperimentConfig& config) { (void)LoopsData(config); }
+
 int RunLoopsJob(const ExperimentConfig& config, const RunContext& context) {
-  if (config.data.is_null()) throw InputError("data: required for kind \"loops\" (data.files lists the CSV files)");
-  const DataSection data = ParseDataSection(config.data, "data");
+  const DataSection data = LoopsData(config);
   StagedOutput staged(context.out_dir);
   const OutputDirectory& out = staged.staging();
   PlotCollector plots(out, config.output.plots);

@@ -127,13 +127,19 @@ std::string WriteMeasurement(const OutputDirectory& out, const Device& device, c
   return name;
 }
 
+// The simulate section and its rules against the common sections (what ValidateSimulateJob checks).
+MeasurementOptions SimulateMeasurement(const ExperimentConfig& config) {
+  const MeasurementOptions measurement = ParseMeasurement(config.simulate);
+  if (measurement.enabled && config.excitation.mode == ExcitationMode::kYaw)
+    throw InputError("simulate.measurement: measurement records are written for longitudinal strokes only");
+  return measurement;
+}
+
 }  // namespace
 
 int RunSimulateJob(const ExperimentConfig& config, const RunContext& context) {
-  const MeasurementOptions measurement = ParseMeasurement(config.simulate);
+  const MeasurementOptions measurement = SimulateMeasurement(config);
   const ExcitationMode mode = config.excitation.mode;
-  if (measurement.enabled && mode == ExcitationMode::kYaw)
-    throw InputError("simulate.measurement: measurement records are written for longitudinal strokes only");
   StagedOutput staged(context.out_dir);
   const OutputDirectory& out = staged.staging();
   PlotCollector plots(out, config.output.plots);
@@ -201,5 +207,7 @@ int RunSimulateJob(const ExperimentConfig& config, const RunContext& context) {
   log << "  summary: " << (context.out_dir / "summary.json").string() << "\n";
   return result.failures ? kExitNotConverged : kExitOk;
 }
+
+void ValidateSimulateJob(const ExperimentConfig& config) { (void)SimulateMeasurement(config); }
 
 }  // namespace pneushield

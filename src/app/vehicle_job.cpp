@@ -167,19 +167,8 @@ std::vector<VariantSetup> ParseVariants(const ExperimentConfig& config) {
     if (std::find(seen.begin(), seen.end(), Slug(v.label)) != seen.end())
       throw InputError(where + ".label = \"" + v.label + "\": two variants share the folder " + Slug(v.label));
     seen.push_back(Slug(v.label));
-    nlohmann::json merged = config.raw;
-    merged.erase("variants");
-    nlohmann::json patch = v.overrides;
-    nlohmann::json set = patch.contains("set") ? patch["set"] : nlohmann::json::object();
-    patch.erase("set");
-    merged.merge_patch(patch);
     try {
-      for (auto it = set.begin(); it != set.end(); ++it) {
-        if (it.key() == "kind" || it.key().rfind("variants", 0) == 0)
-          throw InputError("set." + it.key() + ": not overridable in a variant");
-        ApplyOverride(&merged, it.key() + "=" + it.value().dump());
-      }
-      out.push_back(ParseVariant(ParseExperiment(merged, config.source), v.label));
+      out.push_back(ParseVariant(ParseExperiment(VariantConfig(config, v), config.source), v.label));
     } catch (const InputError& error) {
       throw InputError(where + ": " + error.what());
     }
@@ -343,12 +332,25 @@ PlotSeries Line(const std::string& title, std::vector<double> x, std::vector<dou
   return s;
 }
 
+// config.resolved.json: the base sections with every default (variants keep their own overrides on
+// top). The base sections are parsed even when every variant overrides what is wrong in them.
+nlohmann::json ResolvedConfig(const ExperimentConfig& config) {
+  nlohmann::json resolved = config.Resolved();
+  resolved["vehicle"] = vehicle::ToJson(vehicle::ParseTrainParams(config.vehicle.is_null() ? nlohmann::json::object() : config.vehicle, "vehicle"));
+  resolved["analysis"] = ToJson(ParseAnalysis(config.analysis));
+  return resolved;
+}
+
 }  // namespace
 
-void ValidateVehicleExperiment(const ExperimentConfig& config) { (void)ParseVariants(config); }
+void ValidateVehicleJob(const ExperimentConfig& config) {
+  (void)ParseVariants(config);
+  (void)ResolvedConfig(config);
+}
 
 int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   std::vector<VariantSetup> variants = ParseVariants(config);
+  const nlohmann::json resolved = ResolvedConfig(config);
   std::vector<std::string> notes;
   StagedOutput staged(context.out_dir);
   const OutputDirectory& out = staged.staging();
@@ -734,10 +736,6 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   summary["warnings"] = warnings;
   summary["status"] = failures.empty() ? "ok" : "not_converged";
   out.WriteJson("summary.json", summary);
-  nlohmann::json resolved = config.Resolved();
-  // The base sections with every default (variants keep their own overrides on top).
-  resolved["vehicle"] = vehicle::ToJson(vehicle::ParseTrainParams(config.vehicle.is_null() ? nlohmann::json::object() : config.vehicle, "vehicle"));
-  resolved["analysis"] = ToJson(ParseAnalysis(config.analysis));
   WriteRunRecords(out, context, resolved, {}, variants[0].analysis.time_domain.seed.value_or(variants[0].track.seed));
   staged.Commit();
 

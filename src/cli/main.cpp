@@ -2,12 +2,14 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <deque>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "pneushield/app/fmu_commands.hpp"
+#include "pneushield/app/job_kinds.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/app/ride_command.hpp"
 #include "pneushield/build_info.hpp"
@@ -58,15 +60,16 @@ RunContext MakeContext(const std::string& command, const CommonOptions& o, const
   return context;
 }
 
-// Module sections (data, fit, design, explore, simulate) are validated when their job starts; their
-// errors name the config file like the common sections' errors do.
+// A kind's module sections are validated when its job starts; their errors name the config file like
+// the common sections' errors do.
 int RunWithConfigErrors(const pneushield::ExperimentConfig& config, const RunContext& context) {
   try {
     return pneushield::RunExperiment(config, context);
   } catch (const pneushield::InputError& error) {
     const std::string message = error.what();
-    for (const char* section : {"data", "fit", "design", "explore", "simulate", "output", "excitation"}) {
-      const std::string prefix = section;
+    std::vector<std::string> sections = pneushield::FindJobKind(config.kind).sections;
+    sections.insert(sections.end(), {"output", "excitation"});
+    for (const std::string& prefix : sections) {
       if (!config.source.empty() && message.rfind(prefix, 0) == 0 && message.size() > prefix.size() &&
           (message[prefix.size()] == '.' || message[prefix.size()] == ':' || message[prefix.size()] == ' ' ||
            message[prefix.size()] == '['))
@@ -98,37 +101,31 @@ int Main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("pneushield ") + pneushield::build_info::kVersion);
 
-  std::vector<CommonOptions> options(12);
+  // One subcommand per job kind (app/job_kinds.hpp), in registry order; kinds that also take data
+  // files as arguments (loops) come after the config-only ones.
+  std::vector<CommonOptions> options(pneushield::JobKinds().size() + 8);
   std::size_t k = 0;
   struct KindCommand {
-    const char* name;
-    const char* help;
+    const pneushield::JobKind* kind;
+    CLI::App* command;
+    CommonOptions* options;
+    std::vector<std::string> files;
+    std::deque<bool> flags;  // one per kind.flags entry (CLI11 binds a bool&)
   };
-  const KindCommand kinds[] = {
-      {"simulate", "periodic steady-state loops at given conditions (and synthetic test-rig CSVs)"},
-      {"characterize", "dynamic characteristics over a frequency x amplitude grid"},
-      {"fit", "identify model parameters from measured loops (Ceres)"},
-      {"design", "search orifice, volumes and subunit count for a stiffness/damping target (NLopt)"},
-      {"explore", "design-space sweep: journaled, resumable, shardable"},
-      {"vehicle", "train ride comfort, stability and vibration with the windshield (time and frequency domain)"}};
-  std::vector<std::pair<CLI::App*, CommonOptions*>> kind_commands;
-  bool measurement_csv = false;
-  for (const auto& kind : kinds) {
-    CLI::App* command = app.add_subcommand(kind.name, kind.help);
-    CommonOptions* o = &options[k++];
-    AddCommon(command, o, true);
-    if (std::string(kind.name) == "explore") command->add_option("--shard", o->shard, "evaluate slice i of N (i/N, 0-based)");
-    if (std::string(kind.name) == "simulate")
-      command->add_flag("--measurement-csv", measurement_csv,
-                        "also write lab-style measurement CSVs (settings under simulate.measurement)");
-    kind_commands.emplace_back(command, o);
+  std::vector<KindCommand> kind_commands;
+  kind_commands.reserve(pneushield::JobKinds().size());
+  for (const bool with_files : {false, true}) {
+    for (const auto& kind : pneushield::JobKinds()) {
+      if (kind.files_key.empty() == with_files) continue;
+      kind_commands.push_back({&kind, app.add_subcommand(kind.name, kind.help), &options[k++], {}, {}});
+      KindCommand& c = kind_commands.back();
+      AddCommon(c.command, c.options, !with_files);
+      if (with_files) c.command->add_option("files", c.files, kind.files_help);
+      if (kind.shardable) c.command->add_option("--shard", c.options->shard, "evaluate slice i of N (i/N, 0-based)");
+      c.flags.assign(kind.flags.size(), false);
+      for (std::size_t f = 0; f < kind.flags.size(); ++f) c.command->add_flag(kind.flags[f].name, c.flags[f], kind.flags[f].help);
+    }
   }
-
-  CLI::App* loops = app.add_subcommand("loops", "metrics of measured loops (CSV files or a loops config)");
-  CommonOptions* loops_options = &options[k++];
-  AddCommon(loops, loops_options, false);
-  std::vector<std::string> loop_files;
-  loops->add_option("files", loop_files, "measurement CSV files with a header row");
 
   CLI::App* ride = app.add_subcommand("ride", "ride comfort of line-test acceleration CSVs (Sperling per 5-s window, RMS, spectra)");
   CommonOptions ride_options;
@@ -186,24 +183,25 @@ int Main(int argc, char** argv) {
               << ")\n";
     return 0;
   }
-  for (auto& [command, o] : kind_commands) {
-    if (!command->parsed()) continue;
-    if (command->get_name() == "simulate" && measurement_csv) o->sets.push_back("simulate.measurement.enabled=true");
-    const auto config = Load(*o, command->get_name());
-    return RunWithConfigErrors(config, MakeContext(command->get_name(), *o, args, DefaultOut(*o, &config)));
-  }
-  if (loops->parsed()) {
-    if (!loops_options->config.empty()) {
-      if (!loop_files.empty()) throw pneushield::InputError("loops: give either --config or CSV files, not both");
-      const auto config = Load(*loops_options, "loops");
-      return RunWithConfigErrors(config, MakeContext("loops", *loops_options, args, DefaultOut(*loops_options, &config)));
+  for (auto& c : kind_commands) {
+    if (!c.command->parsed()) continue;
+    const pneushield::JobKind& kind = *c.kind;
+    CommonOptions* o = c.options;
+    for (std::size_t f = 0; f < kind.flags.size(); ++f)
+      if (c.flags[f]) o->sets.push_back(kind.flags[f].assignment);
+    if (!kind.files_key.empty() && o->config.empty()) {
+      // Data files as arguments: a config of this kind with the files under files_key.
+      if (c.files.empty()) throw pneushield::InputError(kind.name + ": give measurement CSV files or --config FILE");
+      if (o->out.empty()) throw pneushield::InputError(kind.name + ": --out DIR is required with CSV files");
+      nlohmann::json raw = {{"kind", kind.name}};
+      pneushield::ApplyOverride(&raw, kind.files_key + "=" + nlohmann::json(c.files).dump());
+      for (const auto& assignment : o->sets) pneushield::ApplyOverride(&raw, assignment);
+      const auto config = pneushield::ParseExperiment(raw);
+      return RunWithConfigErrors(config, MakeContext(kind.name, *o, args, o->out));
     }
-    if (loop_files.empty()) throw pneushield::InputError("loops: give measurement CSV files or --config FILE");
-    if (loops_options->out.empty()) throw pneushield::InputError("loops: --out DIR is required with CSV files");
-    nlohmann::json raw = {{"kind", "loops"}, {"data", {{"files", loop_files}}}};
-    for (const auto& assignment : loops_options->sets) pneushield::ApplyOverride(&raw, assignment);
-    const auto config = pneushield::ParseExperiment(raw);
-    return RunWithConfigErrors(config, MakeContext("loops", *loops_options, args, loops_options->out));
+    if (!c.files.empty()) throw pneushield::InputError(kind.name + ": give either --config or CSV files, not both");
+    const auto config = Load(*o, kind.name);
+    return RunWithConfigErrors(config, MakeContext(kind.name, *o, args, DefaultOut(*o, &config)));
   }
   if (ride->parsed()) {
     nlohmann::json raw = {{"data", nlohmann::json::object()}};

@@ -10,9 +10,33 @@
 namespace pneushield {
 namespace {
 
-const std::vector<std::string> kKinds = {"simulate", "characterize", "loops", "fit", "design", "explore", "vehicle"};
-// The kinds that run `variants`; every other kind refuses the key rather than ignore it.
-const std::vector<std::string> kKindsWithVariants = {"characterize", "vehicle"};
+// What parsing needs to know of each job kind. The kinds' behaviour (run, validate, help, command line)
+// is registered in src/app/job_kinds.cpp under the same names; it lives there because config/ must not
+// depend on app/, and the facts parsing needs stay here so every ParseExperiment caller gets the same
+// rules without passing them in. The app registry checks on first use that it lists exactly these kinds.
+struct KindRules {
+  const char* name;
+  bool takes_variants;         // runs `variants`; every other kind refuses the key rather than ignore it
+  bool needs_excitation_grid;  // excitation.frequencies_Hz and the amplitudes must be non-empty
+};
+constexpr KindRules kKindRules[] = {{"simulate", false, true}, {"characterize", true, true}, {"loops", false, false},
+                                    {"fit", false, false},     {"design", false, false},     {"explore", false, false},
+                                    {"vehicle", true, false}};
+
+std::vector<std::string> KindNames(bool only_with_variants) {
+  std::vector<std::string> names;
+  for (const auto& k : kKindRules)
+    if (!only_with_variants || k.takes_variants) names.push_back(k.name);
+  return names;
+}
+const std::vector<std::string> kKinds = KindNames(false);
+const std::vector<std::string> kKindsWithVariants = KindNames(true);
+
+bool NeedsExcitationGrid(const std::string& kind) {
+  for (const auto& k : kKindRules)
+    if (kind == k.name) return k.needs_excitation_grid;
+  return false;
+}
 const std::vector<std::string> kTopKeys = {"kind",  "name",   "description", "model",  "windshield", "damper",
                                            "excitation", "solver", "output", "variants", "data",   "fit",
                                            "design", "explore", "simulate", "vehicle", "analysis"};
@@ -232,6 +256,21 @@ void ApplyOverride(nlohmann::json* config, const std::string& assignment) {
   }
 }
 
+nlohmann::json VariantConfig(const ExperimentConfig& base, const Variant& variant) {
+  nlohmann::json merged = base.raw;
+  merged.erase("variants");
+  nlohmann::json patch = variant.overrides;
+  const nlohmann::json set = patch.contains("set") ? patch["set"] : nlohmann::json::object();
+  patch.erase("set");
+  merged.merge_patch(patch);
+  for (auto it = set.begin(); it != set.end(); ++it) {
+    if (it.key() == "kind" || it.key().rfind("variants", 0) == 0)
+      throw InputError("set." + it.key() + ": not overridable in a variant");
+    ApplyOverride(&merged, it.key() + "=" + it.value().dump());
+  }
+  return merged;
+}
+
 ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesystem::path& source) {
   ObjectReader top(config, "");
   ExperimentConfig e;
@@ -300,7 +339,7 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
       v.overrides = list[i];
       v.overrides.erase("label");
       for (auto it = v.overrides.begin(); it != v.overrides.end(); ++it)
-        if (!(it.key() == "set" && it.value().is_object()) &&  // "set": {"dotted.key": value} (vehicle)
+        if (!(it.key() == "set" && it.value().is_object()) &&  // "set": {"dotted.key": value} (VariantConfig)
             (it.key() == "kind" || it.key() == "variants" ||
             std::find(kTopKeys.begin(), kTopKeys.end(), it.key()) == kTopKeys.end()))
           throw InputError(path + "." + it.key() + ": unknown or not overridable key");
@@ -321,7 +360,7 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
   }
   top.Finish(kTopKeys);
 
-  if (e.kind == "characterize" || e.kind == "simulate") {
+  if (NeedsExcitationGrid(e.kind)) {
     if (e.excitation.frequencies_Hz.empty())
       throw InputError("excitation.frequencies_Hz = []: must list at least one frequency for kind \"" + e.kind + "\"");
     if (e.excitation.amplitudes.empty())

@@ -10,18 +10,25 @@
 
 namespace pneushield {
 
+// Each kind's run and validate function, registered in src/app/job_kinds.cpp. Validate parses every
+// config section the run parses (variants applied on the base config) and runs nothing; it throws the
+// InputError the run would throw.
 int RunSimulateJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateSimulateJob(const ExperimentConfig& config);
 int RunCharacterizeJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateCharacterizeJob(const ExperimentConfig& config);
 int RunLoopsJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateLoopsJob(const ExperimentConfig& config);
 int RunFitJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateFitJob(const ExperimentConfig& config);
 int RunDesignJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateDesignJob(const ExperimentConfig& config);
 int RunExploreJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateExploreJob(const ExperimentConfig& config);
 int RunVehicleJob(const ExperimentConfig& config, const RunContext& context);
-// Parses the vehicle and analysis sections (and every variant's) strictly; throws InputError.
-void ValidateVehicleExperiment(const ExperimentConfig& config);
+void ValidateVehicleJob(const ExperimentConfig& config);
 
-// Checks the module section of the config's kind (data, fit, design, explore) as the job would,
-// without running anything. Throws InputError.
+// The validate function of the config's kind (`pneushield validate`). Throws InputError.
 void ValidateExperiment(const ExperimentConfig& config);
 
 // `pneushield merge --out DIR SHARD_DIR...`

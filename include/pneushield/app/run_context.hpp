@@ -60,7 +60,7 @@ class PlotCollector {
 
 std::ostream& LogStream(const RunContext& context);
 
-// Dispatch on the config's kind (commands "run" and the per-kind commands); see app/jobs.hpp.
+// Dispatch on the config's kind (commands "run", "reproduce" and the per-kind commands); see app/job_kinds.hpp.
 int RunExperiment(const ExperimentConfig& config, const RunContext& context);
 
 }  // namespace pneushield

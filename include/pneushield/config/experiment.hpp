@@ -28,14 +28,15 @@ struct OutputOptions {
   bool plots = true;   // SVG plots through gnuplot (skipped with a warning when gnuplot is missing)
 };
 
-// A variant of the base experiment (kinds in KindsWithVariants()): a label and overrides merged over the base config.
+// A variant of the base experiment (kinds in KindsWithVariants()): a label and overrides merged over the
+// base config (VariantConfig).
 struct Variant {
   std::string label;
   nlohmann::json overrides;
 };
 
 struct ExperimentConfig {
-  std::string kind;  // simulate | characterize | loops | fit | design | explore
+  std::string kind;  // one of ExperimentKinds()
   std::string name;
   std::string description;
   ModelFamily model = ModelFamily::kWindshield;
@@ -56,13 +57,17 @@ struct ExperimentConfig {
   nlohmann::json Resolved() const;
 };
 
-// The valid values of `kind`.
+// The valid values of `kind`, in the order error messages list them (each has a JobKind in app/job_kinds.hpp).
 const std::vector<std::string>& ExperimentKinds();
 // The kinds that take `variants` (the others refuse the key).
 const std::vector<std::string>& KindsWithVariants();
 
 // Applies "key.path=value" (value parsed as JSON, else taken as a string). Throws InputError.
 void ApplyOverride(nlohmann::json* config, const std::string& assignment);
+// The raw config of one variant: base.raw without `variants`, the variant's overrides merged over it
+// (JSON merge patch), then each entry of its `set` ({"dotted.key": value}) applied like --set. Throws
+// InputError (set.<key>: ...) for a key no variant may override (kind, variants).
+nlohmann::json VariantConfig(const ExperimentConfig& base, const Variant& variant);
 
 // Parses and validates the common sections; module sections are kept raw.
 ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesystem::path& source = {});
