@@ -56,6 +56,8 @@ struct MissedCase {
   const char* message;  // after "error: <file>: "
 };
 
+void PrintTo(const MissedCase& c, std::ostream* os) { *os << c.name; }
+
 class ValidateChecksWhatTheRunParses : public ::testing::TestWithParam<MissedCase> {};
 
 TEST_P(ValidateChecksWhatTheRunParses, ExitOneNamingKeyValueAndRule) {
