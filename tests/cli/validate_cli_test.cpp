@@ -129,15 +129,18 @@ TEST(ValidateCli, VehicleVariantSetIsChecked) {
 TEST(ValidateCli, EveryShippedExperimentIsValid) {
   const std::filesystem::path source = PNEUSHIELD_SOURCE_DIR;
   TempDir dir;
-  int count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(source / "experiments")) {
-    if (entry.path().extension() != ".json") continue;
-    ++count;
-    const auto v = RunInSource({"validate", entry.path().string()}, dir);
-    EXPECT_EQ(v.exit_code, 0) << entry.path() << "\n" << v.Describe();
+  std::vector<std::filesystem::path> configs;
+  for (const auto& entry : std::filesystem::directory_iterator(source / "experiments"))
+    if (entry.path().extension() == ".json") configs.push_back(entry.path());
+  // The dataset generators are simulate configs with a simulate.measurement section.
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(source / "datasets"))
+    if (entry.path().filename() == "generate.json") configs.push_back(entry.path());
+  for (const auto& config : configs) {
+    const auto v = RunInSource({"validate", config.string()}, dir);
+    EXPECT_EQ(v.exit_code, 0) << config << "\n" << v.Describe();
     EXPECT_NE(v.out.find(": valid "), std::string::npos) << v.out;
   }
-  EXPECT_GE(count, 12);
+  EXPECT_GE(configs.size(), 14u);
 }
 
 // A variant's `set` entry is the same override as the section it names (characterize, like vehicle).
