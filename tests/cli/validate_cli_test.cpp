@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "cli/cli_support.hpp"
+#include "pneushield/app/job_kinds.hpp"
 #include "pneushield/report/output.hpp"
 
 namespace pneushield {
@@ -141,6 +142,32 @@ TEST(ValidateCli, EveryShippedExperimentIsValid) {
     EXPECT_NE(v.out.find(": valid "), std::string::npos) << v.out;
   }
   EXPECT_GE(configs.size(), 14u);
+}
+
+// The CLI's per-kind subcommands are the registry's: each kind has `pneushield <kind>` with its help
+// line, and `validate` reaches each kind's validate function (its missing-section rule).
+TEST(ValidateCli, EveryRegisteredKindIsASubcommand) {
+  const auto help = RunCli({"--help"});
+  EXPECT_EQ(help.exit_code, 0) << help.Describe();
+  for (const auto& kind : JobKinds()) {
+    EXPECT_NE(help.out.find(kind.name), std::string::npos) << kind.name;
+    EXPECT_NE(help.out.find(kind.help), std::string::npos) << kind.name;
+    const auto sub = RunCli({kind.name, "--help"});
+    EXPECT_EQ(sub.exit_code, 0) << kind.name << "\n" << sub.Describe();
+    for (const auto& flag : kind.flags) EXPECT_NE(sub.out.find(flag.name), std::string::npos) << kind.name;
+    EXPECT_EQ(sub.out.find("--shard") != std::string::npos, kind.shardable) << kind.name;
+  }
+  TempDir dir;
+  const std::pair<const char*, const char*> missing[] = {
+      {"loops", "data: required for kind \"loops\" (data.files lists the CSV files)"},
+      {"fit", "fit: required for kind \"fit\" (at least fit.free)"},
+      {"design", "design: required section is missing for kind \"design\""}};
+  for (const auto& [kind, message] : missing) {
+    const auto config = dir.WriteJson(std::string(kind) + ".json", {{"kind", kind}});
+    const auto v = RunCli({"validate", config.string()});
+    EXPECT_EQ(v.exit_code, 1) << kind;
+    EXPECT_EQ(v.err, "error: " + config.string() + ": " + message + "\n");
+  }
 }
 
 // A variant's `set` entry is the same override as the section it names (characterize, like vehicle).
