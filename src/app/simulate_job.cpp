@@ -11,8 +11,10 @@
 #include <memory>
 
 #include "pneushield/app/characteristics_table.hpp"
+#include "pneushield/app/config_keys.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/config/json_reader.hpp"
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/report/plot.hpp"
 
@@ -34,52 +36,42 @@ struct MeasurementOptions {
   std::string file_prefix;
 };
 
+const KeyTable<MeasurementOptions>& MeasurementKeys() {
+  using S = MeasurementOptions;
+  static const KeyTable<S> table(
+      "simulate.measurement",
+      {BoolKey("enabled", &S::enabled, "write synthetic rig records").Default("true when the block is given"),
+       NumberKey("sample_rate_Hz", &S::sample_rate_Hz, "Hz", Positive(), "fixed sample rate of the records"),
+       NumberKey("cycles", &S::cycles, "–", Within(2.0, 1e4, false, false),
+                 "record length in stroke periods from rest (start-up transient included)"),
+       NumberKey("min_duration_s", &S::min_duration_s, "s", AnyValue(), "records at least this long (low frequencies)"),
+       NumberKey("force_noise_N", &S::force_noise_N, "N", AtLeast(0.0),
+                 "Gaussian sensor noise, standard deviation (GSL MT19937 + ziggurat)"),
+       NumberKey("displacement_noise_m", &S::displacement_noise_m, "m", AtLeast(0.0),
+                 "Gaussian sensor noise, standard deviation"),
+       NumberKey("force_drift_N_per_s", &S::force_drift_N_per_s, "N/s", AnyValue(), "linear sensor drift"),
+       NumberKey("displacement_drift_m_per_s", &S::displacement_drift_m_per_s, "m/s", AnyValue(), "linear sensor drift"),
+       SeedKey("seed", &S::seed, "noise stream; condition i uses its own stream of this seed"),
+       StringKey("displacement_unit", &S::displacement_unit, {"m", "mm", "um"}, "must be one of m, mm, um",
+                 "unit of the displacement column"),
+       StringKey("force_unit", &S::force_unit, {"N", "kN"}, "must be N or kN", "unit of the force column"),
+       StringKey("file_prefix", &S::file_prefix, {}, "", "record names `<prefix><X>mm_<f>Hz.csv`")});
+  return table;
+}
+
 MeasurementOptions ParseMeasurement(const nlohmann::json& simulate_section) {
   MeasurementOptions m;
   if (simulate_section.is_null()) return m;
   ObjectReader s(simulate_section, "simulate");
   if (auto r = s.Object("measurement")) {
-    m.enabled = r->Bool("enabled", true);
-    m.sample_rate_Hz = r->Number("sample_rate_Hz", m.sample_rate_Hz);
-    m.cycles = r->Number("cycles", m.cycles);
-    m.min_duration_s = r->Number("min_duration_s", m.min_duration_s);
-    m.force_noise_N = r->Number("force_noise_N", m.force_noise_N);
-    m.displacement_noise_m = r->Number("displacement_noise_m", m.displacement_noise_m);
-    m.force_drift_N_per_s = r->Number("force_drift_N_per_s", m.force_drift_N_per_s);
-    m.displacement_drift_m_per_s = r->Number("displacement_drift_m_per_s", m.displacement_drift_m_per_s);
-    m.seed = r->Seed("seed", 1);
-    m.displacement_unit = r->String("displacement_unit", m.displacement_unit);
-    m.force_unit = r->String("force_unit", m.force_unit);
-    m.file_prefix = r->String("file_prefix", m.file_prefix);
-    r->RequirePositive("sample_rate_Hz", m.sample_rate_Hz);
-    r->RequireRange("cycles", m.cycles, 2.0, 1e4, false, false);
-    if (m.force_noise_N < 0) r->Fail("force_noise_N", m.force_noise_N, "must be >= 0");
-    if (m.displacement_noise_m < 0) r->Fail("displacement_noise_m", m.displacement_noise_m, "must be >= 0");
-    if (m.displacement_unit != "m" && m.displacement_unit != "mm" && m.displacement_unit != "um")
-      r->Fail("displacement_unit", m.displacement_unit, "must be one of m, mm, um");
-    if (m.force_unit != "N" && m.force_unit != "kN") r->Fail("force_unit", m.force_unit, "must be N or kN");
-    r->Finish({"enabled", "sample_rate_Hz", "cycles", "min_duration_s", "force_noise_N", "displacement_noise_m",
-               "force_drift_N_per_s", "displacement_drift_m_per_s", "seed", "displacement_unit", "force_unit",
-               "file_prefix"});
+    m.enabled = true;  // giving the block asks for records
+    m = MeasurementKeys().Parse(*r, m);
   }
   s.Finish({"measurement"});
   return m;
 }
 
-nlohmann::json ToJson(const MeasurementOptions& m) {
-  return {{"enabled", m.enabled},
-          {"sample_rate_Hz", m.sample_rate_Hz},
-          {"cycles", m.cycles},
-          {"min_duration_s", m.min_duration_s},
-          {"force_noise_N", m.force_noise_N},
-          {"displacement_noise_m", m.displacement_noise_m},
-          {"force_drift_N_per_s", m.force_drift_N_per_s},
-          {"displacement_drift_m_per_s", m.displacement_drift_m_per_s},
-          {"seed", m.seed},
-          {"displacement_unit", m.displacement_unit},
-          {"force_unit", m.force_unit},
-          {"file_prefix", m.file_prefix}};
-}
+nlohmann::json ToJson(const MeasurementOptions& m) { return MeasurementKeys().ToJson(m); }
 
 struct RngDeleter {
   void operator()(gsl_rng* rng) const { gsl_rng_free(rng); }
@@ -128,6 +120,8 @@ std::string WriteMeasurement(const OutputDirectory& out, const Device& device, c
 }
 
 }  // namespace
+
+std::vector<KeySectionDoc> SimulateKeyDocs() { return {MeasurementKeys().Docs()}; }
 
 int RunSimulateJob(const ExperimentConfig& config, const RunContext& context) {
   const MeasurementOptions measurement = ParseMeasurement(config.simulate);

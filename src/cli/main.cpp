@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pneushield/app/config_keys.hpp"
 #include "pneushield/app/fmu_commands.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/app/ride_command.hpp"
@@ -174,6 +175,13 @@ int Main(int argc, char** argv) {
 
   CLI::App* version = app.add_subcommand("version", "print version, commit and library versions");
 
+  CLI::App* config_keys = app.add_subcommand("config-keys", "print the config-key tables (Markdown) from the code's key declarations");
+  std::vector<std::string> config_key_sections;
+  std::string config_keys_update, config_keys_check;
+  config_keys->add_option("sections", config_key_sections, "sections to print (default: all), e.g. solver data.preprocess");
+  config_keys->add_option("--update", config_keys_update, "rewrite the tables after each <!-- config-keys SECTION --> line of this Markdown file");
+  config_keys->add_option("--check", config_keys_check, "exit 1 when this Markdown file's tables differ from the code");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -255,6 +263,8 @@ int Main(int argc, char** argv) {
     return pneushield::RunExportFmuCommand(config, MakeContext("export-fmu", *export_fmu_options, args, export_fmu_options->out));
   }
   if (fmu_check->parsed()) return pneushield::RunFmuCheckCommand(fmu_check_file, std::cout);
+  if (config_keys->parsed())
+    return pneushield::RunConfigKeysCommand(config_key_sections, config_keys_update, config_keys_check, std::cout);
   return pneushield::kExitBadInput;
 }
 

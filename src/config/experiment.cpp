@@ -1,9 +1,11 @@
 #include "pneushield/config/experiment.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "pneushield/config/json_reader.hpp"
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/core/enum_names.hpp"
 #include "pneushield/core/error.hpp"
 
@@ -16,13 +18,6 @@ const std::vector<std::string> kKindsWithVariants = {"characterize", "vehicle"};
 const std::vector<std::string> kTopKeys = {"kind",  "name",   "description", "model",  "windshield", "damper",
                                            "excitation", "solver", "output", "variants", "data",   "fit",
                                            "design", "explore", "simulate", "vehicle", "analysis"};
-
-void CheckPositiveList(const std::string& path, const std::vector<double>& values, bool allow_empty) {
-  if (values.empty() && !allow_empty) throw InputError(path + " = []: must list at least one value");
-  for (std::size_t i = 0; i < values.size(); ++i)
-    if (!(values[i] > 0.0))
-      throw InputError(path + "[" + std::to_string(i) + "] = " + FormatNumber(values[i]) + ": must be > 0");
-}
 
 }  // namespace
 
@@ -38,22 +33,144 @@ ModelFamily ModelFamilyFromString(const std::string& name) {
 
 std::string ToString(ModelFamily family) { return EnumToString(kModelFamilyNames, family); }
 
+namespace {
+
+const KeyTable<SubunitParams>& SubunitKeys() {
+  using S = SubunitParams;
+  static const KeyTable<S> table = [] {
+    const double r_c = CriticalPressureRatio(GasProperties{}.heat_capacity_ratio);
+    return KeyTable<S>(
+        "windshield.subunit",
+        {NumberKey("main_volume_m3", &S::main_volume_m3, "m³", Positive(),
+                   "bellow volume Va0 at x = 0; the stroke must leave ≥ 1 % of it"),
+         NumberKey("aux_volume_m3", &S::aux_volume_m3, "m³", Positive(), "rigid auxiliary chamber Vb"),
+         NumberKey("effective_area_m2", &S::effective_area_m2, "m²", Positive(), "effective area Ae0 at x = 0"),
+         NumberKey("effective_area_slope_m", &S::effective_area_slope_m, "m²/m", AnyValue(),
+                   "a in Ae(x) = Ae0 + a x; dVa/dx = -Ae(x)"),
+         NumberKey("orifice_diameter_m", &S::orifice_diameter_m, "m", Positive(), "orifice between the chambers"),
+         NumberKey("discharge_coefficient", &S::discharge_coefficient, "–",
+                   Within(0.0, 1.0, true, false, "must be in (0, 1]"), "Cd of the orifice"),
+         NumberKey("polytropic_exponent", &S::polytropic_exponent, "–",
+                   Within(1.0, 1.67, false, false, "must be in [1, 1.67] (1 isothermal, 1.4 adiabatic air)"),
+                   "n of p V^n = const"),
+         NumberKey("charge_gauge_pressure_Pa", &S::charge_gauge_pressure_Pa, "Pa",
+                   Satisfies([](double x) { return x > -1e5; }, "must keep the absolute charge pressure > 0"),
+                   "charge pressure above windshield.ambient.pressure_Pa; ambient plus charge must be > 0"),
+         NumberKey("laminar_pressure_ratio", &S::laminar_pressure_ratio, "–",
+                   Within(r_c, 1.0, true, true,
+                          "must lie in (r_c, 1) = (" + FormatNumber(std::round(r_c * 1e5) / 1e5) + ", 1)"),
+                   "pressure ratio below which the orifice flow is turbulent (laminar blend above it)"),
+         NumberKey("refill_time_constant_s", &S::refill_time_constant_s, "s",
+                   AtLeast(0.0, "must be >= 0 (0 = sealed)"), "tau_s = Rs (Ca + Cb) of the slow refill; 0 = sealed")});
+  }();
+  return table;
+}
+
+bool HasBilinearKeys(const MaxwellDamperParams& p) { return p.law == DamperLaw::kBilinear; }
+
+const KeyTable<MaxwellDamperParams>& DamperKeys() {
+  using S = MaxwellDamperParams;
+  static const KeyTable<S> table(
+      "damper",
+      {EnumKey("law", &S::law, {DamperLaw::kLinear, DamperLaw::kBilinear, DamperLaw::kTable}, "damper law",
+               "force-velocity law of the dashpot")
+           .Default("`bilinear` (inferred from the keys given)"),
+       NumberKey("series_stiffness_N_per_m", &S::series_stiffness_N_per_m, "N/m", Positive(),
+                 "spring in series with the dashpot"),
+       NumberKey("damping_Ns_per_m", &S::damping_Ns_per_m, "N s/m", Positive(), "c, or c1 below blow-off (laws linear and bilinear)")
+           .When([](const S& p) { return p.law != DamperLaw::kTable; }),
+       NumberKey("blowoff_velocity_m_per_s", &S::blowoff_velocity_m_per_s, "m/s",
+                 Positive("must be > 0 for the bilinear law"), "v0: blow-off velocity (law bilinear)")
+           .When(HasBilinearKeys),
+       NumberKey("post_blowoff_damping_Ns_per_m", &S::post_blowoff_damping_Ns_per_m, "N s/m",
+                 Positive("must be > 0 for the bilinear law"), "c2 above blow-off (law bilinear)")
+           .When(HasBilinearKeys),
+       CustomKey<S>("force_velocity_table", "[m/s, N] pairs", "–", "≥ 2 points, both strictly increasing",
+                    "table law: [[velocity_m_per_s, force_N], ...]; points for v ≥ 0 only are mirrored to an odd law")});
+  return table;
+}
+
+const KeyTable<SolverOptions>& SolverKeys() {
+  using S = SolverOptions;
+  static const KeyTable<S> table(
+      "solver",
+      {NumberKey("rtol", &S::rtol, "–", Within(0.0, 1e-2, true, true, "must be in (0, 0.01)"),
+                 "CVODE relative tolerance"),
+       NumberKey("atol_Pa", &S::atol_Pa, "Pa", Positive(),
+                 "CVODE absolute tolerance (state: chamber pressures minus the charge)"),
+       NumberKey("pss_tolerance", &S::pss_tolerance, "–", Within(0.0, 1e-2, true, true, "must be in (0, 0.01)"),
+                 "periodicity error of the returned loop, relative to the state's swing"),
+       IntegerKey("max_periods", &S::max_periods, AtLeast(1.0), "periods integrated per loop before giving up"),
+       EnumKey("method", &S::method, {PssMethod::kShooting, PssMethod::kCycling}, "method",
+               "shooting: Newton on the period map, cycling as fallback; cycling: integrate until periodic"),
+       IntegerKey("samples_per_period", &S::samples_per_period,
+                  Satisfies([](double n) { return n >= 16 && std::fmod(n, 4.0) == 0.0; },
+                            "must be a multiple of 4 and >= 16"),
+                  "uniform loop samples for metrics and loop CSVs")});
+  return table;
+}
+
+const KeyTable<ExcitationConfig>& ExcitationKeys() {
+  using S = ExcitationConfig;
+  static const KeyTable<S> table(
+      "excitation",
+      {EnumKey("mode", &S::mode, {ExcitationMode::kLongitudinal, ExcitationMode::kYaw}, "mode",
+               "longitudinal: force against stroke x; yaw: moment against angle psi, subunit i sees psi y_i"),
+       NumberArrayKey("frequencies_Hz", &S::frequencies_Hz, "Hz", Positive(),
+                      "at least one for simulate and characterize"),
+       NumberArrayKey("amplitudes_m", &S::amplitudes, "m", Positive(), "longitudinal mode: stroke amplitudes")
+           .OnlyWhen([](const S& e) { return e.mode == ExcitationMode::kLongitudinal; }),
+       NumberArrayKey("amplitudes_rad", &S::amplitudes, "rad", Positive(), "yaw mode: rotation amplitudes")
+           .OnlyWhen([](const S& e) { return e.mode == ExcitationMode::kYaw; })});
+  return table;
+}
+
+const KeyTable<OutputOptions>& OutputKeys() {
+  using S = OutputOptions;
+  static const KeyTable<S> table(
+      "output", {BoolKey("loops", &S::loops, "true: one loop CSV per condition under `loops/`"),
+                 BoolKey("plots", &S::plots, "SVG plots through gnuplot (a missing gnuplot is a warning)")});
+  return table;
+}
+
+const KeyTable<Ambient>& AmbientKeys() {
+  using S = Ambient;
+  static const KeyTable<S> table(
+      "windshield.ambient", {NumberKey("pressure_Pa", &S::pressure_Pa, "Pa", Positive(), "ambient pressure pa"),
+                             NumberKey("temperature_K", &S::temperature_K, "K", Positive(), "gas temperature")});
+  return table;
+}
+
+const KeyTable<WindshieldParams>& WindshieldKeys() {
+  using S = WindshieldParams;
+  static const KeyTable<S> table(
+      "windshield",
+      {IntegerKey("subunit_count", &S::subunit_count, Within(1, 1000, false, false, "must be in [1, 1000]"),
+                  "identical subunits in parallel"),
+       NumberArrayKey("subunit_lateral_positions_m", &S::subunit_lateral_positions_m, "m", AnyValue(),
+                      "lateral lever arm y_i of each subunit (yaw mode)")
+           .Allowed("yaw mode: one finite value per subunit, not all zero"),
+       CustomKey<S>("subunit", "–", "–", "see `windshield.subunit`", "the parameters every subunit shares"),
+       CustomKey<S>("ambient", "–", "–", "see `windshield.ambient`", "the air around the windshield")});
+  return table;
+}
+
+}  // namespace
+
+WindshieldParams ParseWindshield(const nlohmann::json& section, const std::string& path) {
+  ObjectReader w(section, path);
+  WindshieldParams p;
+  WindshieldKeys().Read(w, &p);
+  if (w.Has("subunit")) p.subunit = ParseSubunit(w.Raw("subunit"), w.PathOf("subunit"));
+  if (w.Has("ambient")) p.ambient = ParseAmbient(w.Raw("ambient"), w.PathOf("ambient"), p.ambient);
+  WindshieldKeys().Finish(w, p);
+  WindshieldKeys().Check(w, p);
+  return p;
+}
+
 SubunitParams ParseSubunit(const nlohmann::json& section, const std::string& path, const SubunitParams& base) {
   ObjectReader r(section, path);
-  SubunitParams p = base;
-  p.main_volume_m3 = r.Number("main_volume_m3", p.main_volume_m3);
-  p.aux_volume_m3 = r.Number("aux_volume_m3", p.aux_volume_m3);
-  p.effective_area_m2 = r.Number("effective_area_m2", p.effective_area_m2);
-  p.effective_area_slope_m = r.Number("effective_area_slope_m", p.effective_area_slope_m);
-  p.orifice_diameter_m = r.Number("orifice_diameter_m", p.orifice_diameter_m);
-  p.discharge_coefficient = r.Number("discharge_coefficient", p.discharge_coefficient);
-  p.polytropic_exponent = r.Number("polytropic_exponent", p.polytropic_exponent);
-  p.charge_gauge_pressure_Pa = r.Number("charge_gauge_pressure_Pa", p.charge_gauge_pressure_Pa);
-  p.laminar_pressure_ratio = r.Number("laminar_pressure_ratio", p.laminar_pressure_ratio);
-  p.refill_time_constant_s = r.Number("refill_time_constant_s", p.refill_time_constant_s);
-  r.Finish({"main_volume_m3", "aux_volume_m3", "effective_area_m2", "effective_area_slope_m", "orifice_diameter_m",
-            "discharge_coefficient", "polytropic_exponent", "charge_gauge_pressure_Pa", "laminar_pressure_ratio",
-            "refill_time_constant_s"});
+  SubunitParams p = SubunitKeys().Parse(r, base);
   std::string why;
   if (!p.IsValid(&why)) {
     // IsValid names keys under windshield.subunit; re-root them at this section's path.
@@ -69,22 +186,13 @@ MaxwellDamperParams ParseDamper(const nlohmann::json& section, const std::string
   ObjectReader r(section, path);
   MaxwellDamperParams p = base;
   const bool has_table = r.Has("force_velocity_table");
-  std::string default_law = ToString(p.law);
+  // Without a law, the keys given say which one is meant.
   if (!r.Has("law")) {
-    if (has_table) default_law = "table";
-    else if (r.Has("blowoff_velocity_m_per_s") || r.Has("post_blowoff_damping_Ns_per_m")) default_law = "bilinear";
-    else if (r.Has("damping_Ns_per_m")) default_law = "linear";
+    if (has_table) p.law = DamperLaw::kTable;
+    else if (r.Has("blowoff_velocity_m_per_s") || r.Has("post_blowoff_damping_Ns_per_m")) p.law = DamperLaw::kBilinear;
+    else if (r.Has("damping_Ns_per_m")) p.law = DamperLaw::kLinear;
   }
-  const std::string law = r.String("law", default_law);
-  try {
-    p.law = DamperLawFromString(law);
-  } catch (const InputError&) {
-    r.Fail("law", law, "unknown damper law (valid: linear, bilinear, table)");
-  }
-  p.series_stiffness_N_per_m = r.Number("series_stiffness_N_per_m", p.series_stiffness_N_per_m);
-  p.damping_Ns_per_m = r.Number("damping_Ns_per_m", p.damping_Ns_per_m);
-  p.blowoff_velocity_m_per_s = r.Number("blowoff_velocity_m_per_s", p.blowoff_velocity_m_per_s);
-  p.post_blowoff_damping_Ns_per_m = r.Number("post_blowoff_damping_Ns_per_m", p.post_blowoff_damping_Ns_per_m);
+  DamperKeys().Read(r, &p);
   if (has_table) {
     const auto& table = r.Raw("force_velocity_table");
     if (!table.is_array()) r.Fail("force_velocity_table", table, "must be an array of [velocity_m_per_s, force_N] pairs");
@@ -97,8 +205,8 @@ MaxwellDamperParams ParseDamper(const nlohmann::json& section, const std::string
       p.force_velocity_table.emplace_back(row[0].get<double>(), row[1].get<double>());
     }
   }
-  r.Finish({"law", "series_stiffness_N_per_m", "damping_Ns_per_m", "blowoff_velocity_m_per_s",
-            "post_blowoff_damping_Ns_per_m", "force_velocity_table"});
+  DamperKeys().Finish(r, p);
+  DamperKeys().Check(r, p);
   std::string why;
   if (!p.IsValid(&why)) {
     if (why.rfind("damper.", 0) == 0) why = path + "." + why.substr(7);
@@ -109,16 +217,7 @@ MaxwellDamperParams ParseDamper(const nlohmann::json& section, const std::string
 
 SolverOptions ParseSolver(const nlohmann::json& section, const std::string& path) {
   ObjectReader r(section, path);
-  SolverOptions o;
-  o.rtol = r.Number("rtol", o.rtol);
-  o.atol_Pa = r.Number("atol_Pa", o.atol_Pa);
-  o.pss_tolerance = r.Number("pss_tolerance", o.pss_tolerance);
-  o.max_periods = r.Integer("max_periods", o.max_periods);
-  o.samples_per_period = r.Integer("samples_per_period", o.samples_per_period);
-  const std::string method = r.String("method", ToString(o.method));
-  if (method != "shooting" && method != "cycling") r.Fail("method", method, "unknown method (valid: shooting, cycling)");
-  o.method = PssMethodFromString(method);
-  r.Finish({"rtol", "atol_Pa", "pss_tolerance", "max_periods", "method", "samples_per_period"});
+  const SolverOptions o = SolverKeys().Parse(r, SolverOptions{});
   std::string why;
   if (!o.IsValid(&why)) {
     if (why.rfind("solver.", 0) == 0) why = path + "." + why.substr(7);
@@ -127,25 +226,36 @@ SolverOptions ParseSolver(const nlohmann::json& section, const std::string& path
   return o;
 }
 
-nlohmann::json ToJson(const SubunitParams& p) {
-  return {{"main_volume_m3", p.main_volume_m3},
-          {"aux_volume_m3", p.aux_volume_m3},
-          {"effective_area_m2", p.effective_area_m2},
-          {"effective_area_slope_m", p.effective_area_slope_m},
-          {"orifice_diameter_m", p.orifice_diameter_m},
-          {"discharge_coefficient", p.discharge_coefficient},
-          {"polytropic_exponent", p.polytropic_exponent},
-          {"charge_gauge_pressure_Pa", p.charge_gauge_pressure_Pa},
-          {"laminar_pressure_ratio", p.laminar_pressure_ratio},
-          {"refill_time_constant_s", p.refill_time_constant_s}};
+ExcitationConfig ParseExcitation(const nlohmann::json& section, const std::string& path) {
+  ObjectReader r(section, path);
+  ExcitationConfig e;
+  ExcitationKeys().Read(r, &e);
+  // The other mode's amplitude key is a mistake worth naming, not just an unknown key.
+  const bool yaw = e.mode == ExcitationMode::kYaw;
+  if (yaw && r.Has("amplitudes_m"))
+    r.Fail("amplitudes_m", r.Raw("amplitudes_m"), "yaw mode takes rotation amplitudes: use excitation.amplitudes_rad");
+  if (!yaw && r.Has("amplitudes_rad"))
+    r.Fail("amplitudes_rad", r.Raw("amplitudes_rad"),
+           "longitudinal mode takes stroke amplitudes: use excitation.amplitudes_m");
+  ExcitationKeys().Finish(r, e);
+  ExcitationKeys().Check(r, e);
+  return e;
 }
 
+OutputOptions ParseOutput(const nlohmann::json& section, const std::string& path) {
+  ObjectReader r(section, path);
+  return OutputKeys().Parse(r, OutputOptions{});
+}
+
+Ambient ParseAmbient(const nlohmann::json& section, const std::string& path, const Ambient& base) {
+  ObjectReader r(section, path);
+  return AmbientKeys().Parse(r, base);
+}
+
+nlohmann::json ToJson(const SubunitParams& p) { return SubunitKeys().ToJson(p); }
+
 nlohmann::json ToJson(const MaxwellDamperParams& p) {
-  nlohmann::json j = {{"law", ToString(p.law)},
-                      {"series_stiffness_N_per_m", p.series_stiffness_N_per_m},
-                      {"damping_Ns_per_m", p.damping_Ns_per_m},
-                      {"blowoff_velocity_m_per_s", p.blowoff_velocity_m_per_s},
-                      {"post_blowoff_damping_Ns_per_m", p.post_blowoff_damping_Ns_per_m}};
+  nlohmann::json j = DamperKeys().ToJson(p);
   if (p.law == DamperLaw::kTable) {
     j["force_velocity_table"] = nlohmann::json::array();
     for (const auto& [v, f] : p.force_velocity_table) j["force_velocity_table"].push_back({v, f});
@@ -153,13 +263,14 @@ nlohmann::json ToJson(const MaxwellDamperParams& p) {
   return j;
 }
 
-nlohmann::json ToJson(const SolverOptions& o) {
-  return {{"rtol", o.rtol},
-          {"atol_Pa", o.atol_Pa},
-          {"pss_tolerance", o.pss_tolerance},
-          {"max_periods", o.max_periods},
-          {"method", ToString(o.method)},
-          {"samples_per_period", o.samples_per_period}};
+nlohmann::json ToJson(const SolverOptions& o) { return SolverKeys().ToJson(o); }
+nlohmann::json ToJson(const ExcitationConfig& e) { return ExcitationKeys().ToJson(e); }
+nlohmann::json ToJson(const OutputOptions& o) { return OutputKeys().ToJson(o); }
+nlohmann::json ToJson(const Ambient& a) { return AmbientKeys().ToJson(a); }
+
+std::vector<KeySectionDoc> ExperimentKeyDocs() {
+  return {WindshieldKeys().Docs(), SubunitKeys().Docs(), AmbientKeys().Docs(), DamperKeys().Docs(), ExcitationKeys().Docs(),
+          SolverKeys().Docs(), OutputKeys().Docs()};
 }
 
 Device ExperimentConfig::MakeDevice() const {
@@ -173,16 +284,13 @@ nlohmann::json ExperimentConfig::Resolved() const {
   if (!name.empty()) j["name"] = name;
   if (!description.empty()) j["description"] = description;
   j["model"] = ToString(model);
-  j["windshield"] = {{"subunit_count", windshield.subunit_count},
-                     {"subunit_lateral_positions_m", windshield.subunit_lateral_positions_m},
-                     {"subunit", ToJson(windshield.subunit)},
-                     {"ambient", {{"pressure_Pa", windshield.ambient.pressure_Pa},
-                                  {"temperature_K", windshield.ambient.temperature_K}}}};
+  j["windshield"] = WindshieldKeys().ToJson(windshield);
+  j["windshield"]["subunit"] = ToJson(windshield.subunit);
+  j["windshield"]["ambient"] = ToJson(windshield.ambient);
   j["damper"] = ToJson(damper);
-  j["excitation"] = {{"mode", ToString(excitation.mode)}, {"frequencies_Hz", excitation.frequencies_Hz}};
-  j["excitation"][excitation.mode == ExcitationMode::kYaw ? "amplitudes_rad" : "amplitudes_m"] = excitation.amplitudes;
+  j["excitation"] = ToJson(excitation);
   j["solver"] = ToJson(solver);
-  j["output"] = {{"loops", output.loops}, {"plots", output.plots}};
+  j["output"] = ToJson(output);
   if (!variants.empty()) {
     j["variants"] = nlohmann::json::array();
     for (const auto& v : variants) {
@@ -247,44 +355,13 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
   e.model = ModelFamilyFromString(model);
 
   // Excitation first: the windshield's rules depend on the mode.
-  if (auto ex = top.Object("excitation")) {
-    const std::string mode = ex->String("mode", "longitudinal");
-    if (mode != "longitudinal" && mode != "yaw") ex->Fail("mode", mode, "unknown mode (valid: longitudinal, yaw)");
-    e.excitation.mode = ExcitationModeFromString(mode);
-    e.excitation.frequencies_Hz = ex->NumberArray("frequencies_Hz", {});
-    const bool yaw = e.excitation.mode == ExcitationMode::kYaw;
-    if (yaw && ex->Has("amplitudes_m"))
-      ex->Fail("amplitudes_m", ex->Raw("amplitudes_m"),
-               "yaw mode takes rotation amplitudes: use excitation.amplitudes_rad");
-    if (!yaw && ex->Has("amplitudes_rad"))
-      ex->Fail("amplitudes_rad", ex->Raw("amplitudes_rad"),
-               "longitudinal mode takes stroke amplitudes: use excitation.amplitudes_m");
-    const std::string amp_key = yaw ? "amplitudes_rad" : "amplitudes_m";
-    e.excitation.amplitudes = ex->NumberArray(amp_key, {});
-    ex->Finish({"mode", "frequencies_Hz", amp_key});
-    CheckPositiveList(ex->PathOf("frequencies_Hz"), e.excitation.frequencies_Hz, true);
-    CheckPositiveList(ex->PathOf(amp_key), e.excitation.amplitudes, true);
-  }
-  if (auto w = top.Object("windshield")) {
-    e.windshield.subunit_count = w->Integer("subunit_count", 1);
-    e.windshield.subunit_lateral_positions_m = w->NumberArray("subunit_lateral_positions_m", {});
-    if (w->Has("subunit")) e.windshield.subunit = ParseSubunit(w->Raw("subunit"), w->PathOf("subunit"));
-    if (auto a = w->Object("ambient")) {
-      e.windshield.ambient.pressure_Pa = a->Number("pressure_Pa", e.windshield.ambient.pressure_Pa);
-      e.windshield.ambient.temperature_K = a->Number("temperature_K", e.windshield.ambient.temperature_K);
-      a->Finish({"pressure_Pa", "temperature_K"});
-    }
-    w->Finish({"subunit_count", "subunit_lateral_positions_m", "subunit", "ambient"});
-  }
+  if (top.Has("excitation")) e.excitation = ParseExcitation(top.Raw("excitation"), "excitation");
+  if (top.Has("windshield")) e.windshield = ParseWindshield(top.Raw("windshield"), "windshield");
   std::string why;
   if (!e.windshield.IsValid(e.excitation.mode, &why)) throw InputError(why);
   if (top.Has("damper")) e.damper = ParseDamper(top.Raw("damper"), "damper");
   if (top.Has("solver")) e.solver = ParseSolver(top.Raw("solver"), "solver");
-  if (auto o = top.Object("output")) {
-    e.output.loops = o->Bool("loops", e.output.loops);
-    e.output.plots = o->Bool("plots", e.output.plots);
-    o->Finish({"loops", "plots"});
-  }
+  if (top.Has("output")) e.output = ParseOutput(top.Raw("output"), "output");
   if (top.Has("variants")) {
     const auto& list = top.Raw("variants");
     if (std::find(kKindsWithVariants.begin(), kKindsWithVariants.end(), e.kind) == kKindsWithVariants.end())

@@ -3,16 +3,98 @@
 #include <cmath>
 
 #include "pneushield/config/json_reader.hpp"
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/config/parameter_names.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
 namespace {
 
-const std::vector<std::string> kDesignKeys = {"variables",   "subunit_count",    "target",           "amplitudes_m",
-                                              "band_Hz",     "frequency_points", "objective",        "weights",
-                                              "constraints", "target_tolerance", "algorithm",        "start",
-                                              "base_fit"};
+const KeyTable<DesignConfig>& DesignKeys() {
+  using S = DesignConfig;
+  static const KeyTable<S> table(
+      "design",
+      {CustomKey<S>("variables", "key units", "(required)",
+                    "`{\"<name>\": [lo, hi]}`, 0 < lo < hi, from " + Join(DesignVariableNames()),
+                    "continuous design variables; every other parameter from `windshield.subunit` (or `base_fit`)"),
+       CustomKey<S>("subunit_count", "–", "`windshield.subunit_count`", "`[min, max]` (or one integer) in [1, 1000]",
+                    "enumerated exactly; the counts run in parallel"),
+       CustomKey<S>("target", "–", "(required)",
+                    "`{\"files\": [...], \"force_sign\", \"amplitude_tolerance\" (0.15)}` measured damper CSVs "
+                    "through the loops pipeline; `{\"maxwell\": {damper keys}}`; `{\"table\": [{\"frequency_Hz\", "
+                    "\"k_storage_N_per_m\", \"c_eq_Ns_per_m\"[, \"amplitude_m\"]}]}`",
+                    "the response to match; interpolated in log K', log C_eq vs log f (monotone cubic), never "
+                    "extrapolated"),
+       NumberArrayKey("amplitudes_m", &S::amplitudes_m, "m", Positive(), "stroke amplitudes of the target (at least one)"),
+       CustomKey<S>("band_Hz", "Hz", "[0.5, 3]", "[lo, hi], 0 < lo < hi", "frequency band of the match"),
+       IntegerKey("frequency_points", &S::frequency_points, Within(1, 200, false, false),
+                  "log-spaced over the band, both ends included; 1 = the band's geometric centre sqrt(lo hi)"),
+       EnumKey("objective", &S::objective, {ObjectiveKind::kRelativeLeastSquares, ObjectiveKind::kMinimax},
+               "objective",
+               "relative_least_squares: weighted mean squared relative error of K' and C_eq; minimax: largest "
+               "relative error (non-smooth: polish it with LN_SBPLX or LN_NELDERMEAD)"),
+       CustomKey<S>("weights", "–", "–", "see `design.weights`", "weights of the K' and C_eq errors"),
+       CustomKey<S>("constraints", "–", "–", "see `design.constraints`", "feasibility limits (off unless given)"),
+       NumberKey("target_tolerance", &S::target_tolerance, "–", Positive(),
+                 "the target is met when the worst relative K' and C_eq errors over the band are both ≤ this"),
+       CustomKey<S>("algorithm", "–", "–", "see `design.algorithm`", "the NLopt search"),
+       CustomKey<S>("start", "key units", "geometric centre", "`{\"<name>\": value}` for every variable, within its bounds",
+                    "start of a local-only search"),
+       CustomKey<S>("base_fit", "path", "none", "a `fit.json` file",
+                    "its `parameters.<name>.value` override the base subunit")});
+  return table;
+}
+
+const KeyTable<ObjectiveWeights>& WeightKeys() {
+  using S = ObjectiveWeights;
+  static const KeyTable<S> table(
+      "design.weights",
+      {NumberKey("stiffness", &S::stiffness, "–", AtLeast(0.0, "must be >= 0 and finite"), "w_K (not both 0)"),
+       NumberKey("damping", &S::damping, "–", AtLeast(0.0, "must be >= 0 and finite"), "w_C (not both 0)")});
+  return table;
+}
+
+const KeyTable<DesignConstraints>& ConstraintKeys() {
+  using S = DesignConstraints;
+  static const KeyTable<S> table(
+      "design.constraints",
+      {NumberKey("max_total_volume_m3", &S::max_total_volume_m3, "m³", Positive(), "all subunits, both chambers")
+           .Default("off"),
+       NumberKey("min_pressure_ratio", &S::min_pressure_ratio, "–", Within(0.0, 1.0, false, true),
+                 "keep the orifice out of choking over the band")
+           .Default("0 (off)"),
+       NumberKey("max_pressure_swing_Pa", &S::max_pressure_swing_Pa, "Pa", Positive(), "chamber pressure swing")
+           .Default("off")});
+  return table;
+}
+
+bool HasGlobalStage(const DesignAlgorithmOptions& o) { return o.global_algorithm != "none"; }
+bool HasLocalStage(const DesignAlgorithmOptions& o) { return o.local_algorithm != "none"; }
+
+const KeyTable<DesignAlgorithmOptions>& AlgorithmKeys() {
+  using S = DesignAlgorithmOptions;
+  static const KeyTable<S> table(
+      "design.algorithm",
+      {StringKey("global", &S::global_algorithm, {}, "", "global stage (NLopt name, e.g. GN_DIRECT_L, GN_ISRES)")
+           .Allowed("`" + Join(GlobalDesignAlgorithms(), "`, `") + "`"),
+       StringKey("local", &S::local_algorithm, {}, "", "local polish (NLopt name); polish `minimax` with `LN_SBPLX`")
+           .Allowed("`" + Join(LocalDesignAlgorithms(), "`, `") + "`"),
+       IntegerKey("global_evaluations", &S::global_evaluations, AtLeast(1), "per subunit count, with a global stage")
+           .When(HasGlobalStage),
+       IntegerKey("local_evaluations", &S::local_evaluations, AtLeast(1), "per subunit count, with a local stage")
+           .When(HasLocalStage),
+       SeedKey("seed", &S::seed, "count N runs with seed + N (RNG-based algorithms)"),
+       NumberKey("xtol_rel", &S::xtol_rel, "–", AtLeast(0.0), "on the unit-box coordinates (local stage)"),
+       NumberKey("ftol_rel", &S::ftol_rel, "–", AtLeast(0.0), "local stage"),
+       NumberKey("ftol_abs", &S::ftol_abs, "–", AtLeast(0.0), "local stage, 0 = off"),
+       NumberKey("stop_objective", &S::stop_objective, "–", AtLeast(0.0, "must be >= 0 and finite"),
+                 "stop a count once the objective is ≤ this (0 = off)"),
+       NumberKey("local_initial_step", &S::local_initial_step, "–", Within(0.0, 0.5, true, false),
+                 "unit-box step of the polish after a global stage"),
+       NumberKey("constraint_penalty", &S::constraint_penalty, "–", Positive("must be > 0 and finite"),
+                 "mu of the exact penalty")});
+  return table;
+}
 
 std::filesystem::path Resolve(const std::string& file, const std::filesystem::path& base_dir) {
   const std::filesystem::path p(file);
@@ -63,29 +145,15 @@ nlohmann::json DesignConfig::Resolved() const {
   j["variables"] = variables;
   j["subunit_count"] = {study.min_subunit_count, study.max_subunit_count};
   j["target"] = target.ToJson();
-  j["amplitudes_m"] = amplitudes_m;
   j["band_Hz"] = {band_lo_Hz, band_hi_Hz};
-  j["frequency_points"] = frequency_points;
-  j["objective"] = ToString(objective);
-  j["weights"] = {{"stiffness", weights.stiffness}, {"damping", weights.damping}};
-  nlohmann::json c = nlohmann::json::object();
-  if (std::isfinite(constraints.max_total_volume_m3)) c["max_total_volume_m3"] = constraints.max_total_volume_m3;
-  c["min_pressure_ratio"] = constraints.min_pressure_ratio;
-  if (std::isfinite(constraints.max_pressure_swing_Pa)) c["max_pressure_swing_Pa"] = constraints.max_pressure_swing_Pa;
+  j.update(DesignKeys().ToJson(*this));
+  j["weights"] = WeightKeys().ToJson(weights);
+  // A constraint that is off (infinite) is left out.
+  nlohmann::json c = ConstraintKeys().ToJson(constraints);
+  for (const char* key : {"max_total_volume_m3", "max_pressure_swing_Pa"})
+    if (!std::isfinite(c[key].get<double>())) c.erase(key);
   j["constraints"] = c;
-  j["target_tolerance"] = target_tolerance;
-  const DesignAlgorithmOptions& a = study.algorithm;
-  j["algorithm"] = {{"global", a.global_algorithm},
-                    {"local", a.local_algorithm},
-                    {"global_evaluations", a.global_evaluations},
-                    {"local_evaluations", a.local_evaluations},
-                    {"seed", a.seed},
-                    {"xtol_rel", a.xtol_rel},
-                    {"ftol_rel", a.ftol_rel},
-                    {"ftol_abs", a.ftol_abs},
-                    {"stop_objective", a.stop_objective},
-                    {"local_initial_step", a.local_initial_step},
-                    {"constraint_penalty", a.constraint_penalty}};
+  j["algorithm"] = AlgorithmKeys().ToJson(study.algorithm);
   if (!study.start.empty()) {
     nlohmann::json start = nlohmann::json::object();
     for (std::size_t i = 0; i < study.start.size(); ++i) start[study.variables[i].name] = study.start[i];
@@ -147,12 +215,8 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
     d.study.min_subunit_count = d.study.max_subunit_count = config.windshield.subunit_count;
   }
 
-  d.amplitudes_m = r.NumberArray("amplitudes_m", d.amplitudes_m);
+  DesignKeys().Read(r, &d);
   if (d.amplitudes_m.empty()) r.Fail("amplitudes_m", r.Raw("amplitudes_m"), "must list at least one amplitude");
-  for (std::size_t i = 0; i < d.amplitudes_m.size(); ++i)
-    if (!(d.amplitudes_m[i] > 0.0))
-      throw InputError("design.amplitudes_m[" + std::to_string(i) + "] = " + FormatNumber(d.amplitudes_m[i]) +
-                       ": must be > 0");
   if (r.Has("band_Hz")) {
     const std::vector<double> band = r.NumberArray("band_Hz", {});
     if (band.size() != 2) r.Fail("band_Hz", r.Raw("band_Hz"), "must be [lo, hi] in Hz");
@@ -161,47 +225,12 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
     d.band_lo_Hz = band[0];
     d.band_hi_Hz = band[1];
   }
-  d.frequency_points = r.Integer("frequency_points", d.frequency_points);
-  if (d.frequency_points < 1 || d.frequency_points > 200)
-    r.Fail("frequency_points", d.frequency_points, "must lie in [1, 200]");
-
-  const std::string objective = r.String("objective", ToString(d.objective));
-  if (objective != "relative_least_squares" && objective != "minimax")
-    r.Fail("objective", objective, "unknown objective (valid: relative_least_squares, minimax)");
-  d.objective = ObjectiveKindFromString(objective);
-  if (auto w = r.Object("weights")) {
-    d.weights.stiffness = w->Number("stiffness", d.weights.stiffness);
-    d.weights.damping = w->Number("damping", d.weights.damping);
-    w->Finish({"stiffness", "damping"});
-  }
+  if (auto w = r.Object("weights")) d.weights = WeightKeys().Parse(*w, d.weights);
   std::string why;
   if (!d.weights.IsValid(&why)) throw InputError(why);
-  if (auto c = r.Object("constraints")) {
-    d.constraints.max_total_volume_m3 = c->Number("max_total_volume_m3", d.constraints.max_total_volume_m3);
-    d.constraints.min_pressure_ratio = c->Number("min_pressure_ratio", d.constraints.min_pressure_ratio);
-    d.constraints.max_pressure_swing_Pa = c->Number("max_pressure_swing_Pa", d.constraints.max_pressure_swing_Pa);
-    c->Finish({"max_total_volume_m3", "min_pressure_ratio", "max_pressure_swing_Pa"});
-  }
+  if (auto c = r.Object("constraints")) d.constraints = ConstraintKeys().Parse(*c, d.constraints);
   if (!d.constraints.IsValid(&why)) throw InputError(why);
-  d.target_tolerance = r.Number("target_tolerance", d.target_tolerance);
-  if (!(d.target_tolerance > 0.0)) r.Fail("target_tolerance", d.target_tolerance, "must be > 0");
-
-  if (auto a = r.Object("algorithm")) {
-    DesignAlgorithmOptions& o = d.study.algorithm;
-    o.global_algorithm = a->String("global", o.global_algorithm);
-    o.local_algorithm = a->String("local", o.local_algorithm);
-    o.global_evaluations = a->Integer("global_evaluations", o.global_evaluations);
-    o.local_evaluations = a->Integer("local_evaluations", o.local_evaluations);
-    o.seed = a->Seed("seed", o.seed);
-    o.xtol_rel = a->Number("xtol_rel", o.xtol_rel);
-    o.ftol_rel = a->Number("ftol_rel", o.ftol_rel);
-    o.ftol_abs = a->Number("ftol_abs", o.ftol_abs);
-    o.stop_objective = a->Number("stop_objective", o.stop_objective);
-    o.local_initial_step = a->Number("local_initial_step", o.local_initial_step);
-    o.constraint_penalty = a->Number("constraint_penalty", o.constraint_penalty);
-    a->Finish({"global", "local", "global_evaluations", "local_evaluations", "seed", "xtol_rel", "ftol_rel",
-               "ftol_abs", "stop_objective", "local_initial_step", "constraint_penalty"});
-  }
+  if (auto a = r.Object("algorithm")) d.study.algorithm = AlgorithmKeys().Parse(*a, d.study.algorithm);
   if (auto s = r.Object("start")) {
     d.study.start.assign(d.study.variables.size(), 0.0);
     std::vector<bool> given(d.study.variables.size(), false);
@@ -217,6 +246,8 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
       if (!given[i]) throw InputError("design.start: missing " + d.study.variables[i].name + " (give all or none)");
     s->Finish();
   }
+  DesignKeys().Finish(r, d);
+  DesignKeys().Check(r, d);
   if (!d.study.IsValid(&why)) throw InputError(why);
   // Every design inside the bounds must be a valid windshield (e.g. charge pressure, positive volumes).
   for (const DesignVariable& v : d.study.variables) {
@@ -230,8 +261,11 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
 
   if (!r.Has("target")) throw InputError("design.target: required key is missing");
   d.target = ParseDesignTarget(r.Raw("target"), "design.target", base_dir);
-  r.Finish(kDesignKeys);
   return d;
+}
+
+std::vector<KeySectionDoc> DesignKeyDocs() {
+  return {DesignKeys().Docs(), WeightKeys().Docs(), ConstraintKeys().Docs(), AlgorithmKeys().Docs()};
 }
 
 }  // namespace pneushield

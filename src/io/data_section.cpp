@@ -4,19 +4,62 @@
 #include <filesystem>
 
 #include "pneushield/config/json_reader.hpp"
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/core/parallel_for.hpp"
 
 namespace pneushield {
+namespace {
+
+const KeyTable<PreprocessOptions>& PreprocessKeys() {
+  using S = PreprocessOptions;
+  static const KeyTable<S> table(
+      "data.preprocess",
+      {IntegerKey("phase_bins", &S::phase_bins, Within(16, 1 << 20, false, false, "must be in [16, 1048576]"),
+                  "samples of the averaged loop"),
+       NumberKey("transient_tolerance", &S::transient_tolerance, "–", Positive(),
+                 "start-up cycles differing more than this (relative to the force's first harmonic) are dropped"),
+       NumberKey("drift_warning_fraction", &S::drift_warning_fraction, "–", Positive(),
+                 "a fitted drift larger than this fraction of the amplitude is a warning"),
+       IntegerKey("min_cycles", &S::min_cycles, AtLeast(2), "whole stroke cycles a record must have"),
+       IntegerKey("min_samples_per_cycle", &S::min_samples_per_cycle, AtLeast(4),
+                  "samples per stroke cycle a record must have"),
+       NumberKey("min_explained_variance", &S::min_explained_variance, "–",
+                 Within(0.0, 1.0, true, true, "must be in (0, 1)"),
+                 "the stroke must be this sinusoidal (fraction of its detrended variance)"),
+       NumberKey("motion_threshold", &S::motion_threshold, "–", Within(0.0, 0.1, true, false, "must be in (0, 0.1]"),
+                 "where the stroke's range over a quarter period stays below this fraction of its steady "
+                 "peak-to-peak, it rests; a rest at the start or end of a record is cut off before the checks "
+                 "above (summary: `motion_s`, `used_s`)")},
+      RuleMessage::kPathRuleGot);
+  return table;
+}
+
+const KeyTable<DataSection>& DataKeys() {
+  using S = DataSection;
+  static const KeyTable<S> table(
+      "data",
+      {CustomKey<S>("files", "–", "(required)", "glob pattern(s); each must match a file",
+                    "measurement CSVs, relative to the working directory"),
+       CustomKey<S>("columns", "–", "header row",
+                    "`[{\"column\": index or header name, \"quantity\": \"time\"/\"displacement\"/\"force\"/"
+                    "\"velocity\"/\"pressure\"/\"ignore\", \"unit\": \"...\"}]`",
+                    "column mapping for files without a (usable) header"),
+       NumberKey<S>("force_sign", [](auto& d) -> auto& { return d.read.force_sign; }, "–",
+                    Satisfies([](double x) { return x == 1.0 || x == -1.0; }, "must be 1 or -1"),
+                    "-1 flips a force recorded as a reaction"),
+       CustomKey<S>("preprocess", "–", "–", "see `data.preprocess`", "loop preprocessing settings")});
+  return table;
+}
+
+}  // namespace
 
 DataSection ParseDataSection(const nlohmann::json& section, const std::string& path) {
   ObjectReader r(section, path);
   DataSection data;
   data.patterns = r.StringArray("files", {});
   if (data.patterns.empty()) throw InputError(r.PathOf("files") + ": required, a glob pattern or a list of them");
-  data.read.force_sign = r.Number("force_sign", 1.0);
-  if (data.read.force_sign != 1.0 && data.read.force_sign != -1.0)
-    r.Fail("force_sign", data.read.force_sign, "must be 1 or -1");
+  DataKeys().Read(r, &data);
   if (r.Has("columns")) {
     const auto& columns = r.Raw("columns");
     if (!columns.is_array()) r.Fail("columns", columns, "must be an array of {column, quantity, unit}");
@@ -46,20 +89,12 @@ DataSection ParseDataSection(const nlohmann::json& section, const std::string& p
     }
   }
   if (auto p = r.Object("preprocess")) {
-    PreprocessOptions& o = data.preprocess;
-    o.phase_bins = p->Integer("phase_bins", o.phase_bins);
-    o.transient_tolerance = p->Number("transient_tolerance", o.transient_tolerance);
-    o.drift_warning_fraction = p->Number("drift_warning_fraction", o.drift_warning_fraction);
-    o.min_cycles = p->Integer("min_cycles", o.min_cycles);
-    o.min_samples_per_cycle = p->Integer("min_samples_per_cycle", o.min_samples_per_cycle);
-    o.min_explained_variance = p->Number("min_explained_variance", o.min_explained_variance);
-    o.motion_threshold = p->Number("motion_threshold", o.motion_threshold);
-    p->Finish({"phase_bins", "transient_tolerance", "drift_warning_fraction", "min_cycles", "min_samples_per_cycle",
-               "min_explained_variance", "motion_threshold"});
+    data.preprocess = PreprocessKeys().Parse(*p, data.preprocess);
     std::string why;
-    if (!o.IsValid(&why)) throw InputError(p->path() + "." + why);
+    if (!data.preprocess.IsValid(&why)) throw InputError(p->path() + "." + why);
   }
-  r.Finish({"files", "columns", "force_sign", "preprocess"});
+  DataKeys().Finish(r, data);
+  DataKeys().Check(r, data);
   try {
     data.files = ExpandFileGlobs(data.patterns, std::filesystem::current_path().string());
   } catch (const InputError& e) {
@@ -79,19 +114,14 @@ nlohmann::json ToJson(const DataSection& data) {
     if (!c.unit.empty()) entry["unit"] = c.unit;
     columns.push_back(entry);
   }
-  const PreprocessOptions& o = data.preprocess;
-  nlohmann::json j = {{"files", data.files},
-                      {"force_sign", data.read.force_sign},
-                      {"preprocess", {{"phase_bins", o.phase_bins},
-                                      {"transient_tolerance", o.transient_tolerance},
-                                      {"drift_warning_fraction", o.drift_warning_fraction},
-                                      {"min_cycles", o.min_cycles},
-                                      {"min_samples_per_cycle", o.min_samples_per_cycle},
-                                      {"min_explained_variance", o.min_explained_variance},
-                                      {"motion_threshold", o.motion_threshold}}}};
+  nlohmann::json j = DataKeys().ToJson(data);
+  j["files"] = data.files;
+  j["preprocess"] = PreprocessKeys().ToJson(data.preprocess);
   if (!columns.empty()) j["columns"] = columns;
   return j;
 }
+
+std::vector<KeySectionDoc> DataKeyDocs() { return {DataKeys().Docs(), PreprocessKeys().Docs()}; }
 
 std::vector<PreprocessedLoop> LoadMeasuredLoops(const DataSection& data, int threads) {
   std::vector<PreprocessedLoop> loops(data.files.size());

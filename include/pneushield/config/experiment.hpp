@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/model/maxwell_damper.hpp"
 #include "pneushield/model/windshield.hpp"
 #include "pneushield/sim/device.hpp"
@@ -73,10 +74,22 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& file);
 nlohmann::json ToJson(const SubunitParams& params);
 nlohmann::json ToJson(const MaxwellDamperParams& params);
 nlohmann::json ToJson(const SolverOptions& options);
+nlohmann::json ToJson(const ExcitationConfig& excitation);
+nlohmann::json ToJson(const OutputOptions& output);
+nlohmann::json ToJson(const Ambient& ambient);
 // Parse one section (also used by fit/design to read parameter overrides).
 SubunitParams ParseSubunit(const nlohmann::json& section, const std::string& path, const SubunitParams& base = {});
 MaxwellDamperParams ParseDamper(const nlohmann::json& section, const std::string& path,
                                 const MaxwellDamperParams& base = {});
 SolverOptions ParseSolver(const nlohmann::json& section, const std::string& path);
+// windshield with its subunit and ambient; the mode-dependent rules are WindshieldParams::IsValid's.
+WindshieldParams ParseWindshield(const nlohmann::json& section, const std::string& path);
+ExcitationConfig ParseExcitation(const nlohmann::json& section, const std::string& path);
+OutputOptions ParseOutput(const nlohmann::json& section, const std::string& path);
+Ambient ParseAmbient(const nlohmann::json& section, const std::string& path, const Ambient& base = {});
+
+// The key tables of the sections above (windshield, windshield.subunit, windshield.ambient, damper,
+// excitation, solver, output): one declaration per key drives their reading, unknown-key errors, ToJson and docs.
+std::vector<KeySectionDoc> ExperimentKeyDocs();
 
 }  // namespace pneushield

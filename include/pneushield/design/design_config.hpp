@@ -61,5 +61,7 @@ struct DesignConfig {
 // Throws InputError naming design.<key>. Relative paths (target files, base_fit) resolve against
 // base_dir (the working directory when empty).
 DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesystem::path& base_dir = {});
+// The key tables of design, design.weights, design.constraints, design.algorithm.
+std::vector<KeySectionDoc> DesignKeyDocs();
 
 }  // namespace pneushield

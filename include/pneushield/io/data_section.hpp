@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pneushield/config/key_table.hpp"
 #include "pneushield/io/measurement_csv.hpp"
 #include "pneushield/preprocess/loop_preprocess.hpp"
 
@@ -27,6 +28,8 @@ struct DataSection {
 DataSection ParseDataSection(const nlohmann::json& section, const std::string& path);
 // Resolved form: the expanded file list replaces the patterns, so a re-run reads the same files.
 nlohmann::json ToJson(const DataSection& data);
+// The key tables of data and data.preprocess (README "Config reference", `pneushield config-keys`).
+std::vector<KeySectionDoc> DataKeyDocs();
 
 // Reads and preprocesses every file (in parallel, results in file order). The first bad file throws
 // its InputError ("<file>:<line>: ...").

@@ -1,0 +1,207 @@
+// The key declarations (config/key_table.hpp): one table per section reads, checks, refuses unknown keys,
+// writes the resolved section and documents it; the declared rules are the ones the readers enforce.
+#include "pneushield/config/key_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+
+#include "pneushield/app/config_keys.hpp"
+#include "pneushield/config/experiment.hpp"
+#include "pneushield/core/error.hpp"
+#include "pneushield/io/data_section.hpp"
+
+namespace pneushield {
+namespace {
+
+enum class Colour { kRed, kGreen };
+std::string ToString(Colour c) { return c == Colour::kRed ? "red" : "green"; }
+
+struct Toy {
+  double length_m = 2.0;
+  int count = 3;
+  bool on = false;
+  Colour colour = Colour::kRed;
+  std::vector<double> speeds_m_per_s = {1.0};
+  std::string unit = "mm";
+  std::uint64_t seed = 1;
+};
+
+const KeyTable<Toy>& ToyKeys() {
+  static const KeyTable<Toy> table(
+      "toy", {NumberKey("length_m", &Toy::length_m, "m", Positive(), "a length"),
+              IntegerKey("count", &Toy::count, Within(1, 10, false, false), "a count")
+                  .When([](const Toy& t) { return t.on; }),
+              BoolKey("on", &Toy::on, "a switch"),
+              EnumKey("colour", &Toy::colour, {Colour::kRed, Colour::kGreen}, "colour", "a colour"),
+              NumberArrayKey("speeds_m_per_s", &Toy::speeds_m_per_s, "m/s", Positive(), "speeds"),
+              StringKey("unit", &Toy::unit, {"m", "mm"}, "must be m or mm", "a unit"),
+              SeedKey("seed", &Toy::seed, "a seed")});
+  return table;
+}
+
+std::string ToyError(const nlohmann::json& section) {
+  try {
+    ObjectReader r(section, "toy");
+    ToyKeys().Parse(r, Toy{});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(KeyTable, ReadsEveryTypeOverTheDefaults) {
+  ObjectReader r(nlohmann::json{{"length_m", 0.5}, {"colour", "green"}, {"speeds_m_per_s", {2.0, 3.0}}, {"seed", 9}},
+                 "toy");
+  const Toy t = ToyKeys().Parse(r, Toy{});
+  EXPECT_EQ(t.length_m, 0.5);
+  EXPECT_EQ(t.count, 3);  // default kept
+  EXPECT_EQ(t.colour, Colour::kGreen);
+  EXPECT_EQ(t.speeds_m_per_s, (std::vector<double>{2.0, 3.0}));
+  EXPECT_EQ(t.unit, "mm");
+  EXPECT_EQ(t.seed, 9u);
+}
+
+TEST(KeyTable, ErrorsNameThePathTheValueAndTheRule) {
+  EXPECT_EQ(ToyError({{"length_m", 0}}), "toy.length_m = 0: must be > 0");
+  EXPECT_EQ(ToyError({{"length_m", "long"}}), "toy.length_m = \"long\": must be a number, got string");
+  EXPECT_EQ(ToyError({{"colour", "blue"}}), "toy.colour = \"blue\": unknown colour (valid: red, green)");
+  EXPECT_EQ(ToyError({{"speeds_m_per_s", {1.0, -2.0}}}), "toy.speeds_m_per_s[1] = -2: must be > 0");
+  EXPECT_EQ(ToyError({{"unit", "km"}}), "toy.unit = \"km\": must be m or mm");
+  EXPECT_EQ(ToyError({{"lenght_m", 1}}),
+            "toy.lenght_m: unknown key (valid here: length_m, count, on, colour, speeds_m_per_s, unit, seed)");
+  // A conditional rule holds only when its condition does.
+  EXPECT_EQ(ToyError({{"count", 20}}), "(no error)");
+  EXPECT_EQ(ToyError({{"count", 20}, {"on", true}}), "toy.count = 20: must lie in [1, 10]");
+}
+
+TEST(KeyTable, ToJsonWritesEveryKeyAndReadsBackTheSame) {
+  Toy t;
+  t.length_m = 0.1 + 0.2;  // not a short decimal: the round trip must be exact
+  t.colour = Colour::kGreen;
+  t.seed = 18446744073709551615ull;
+  const nlohmann::json j = ToyKeys().ToJson(t);
+  EXPECT_EQ(j.size(), 7u);
+  ObjectReader r(j, "toy");
+  const Toy back = ToyKeys().Parse(r, Toy{});
+  EXPECT_EQ(back.length_m, t.length_m);
+  EXPECT_EQ(back.colour, Colour::kGreen);
+  EXPECT_EQ(back.seed, t.seed);
+  EXPECT_EQ(ToyKeys().ToJson(back), j);
+}
+
+TEST(KeyTable, DocsListEveryKeyWithItsDefaultAndRule) {
+  const KeySectionDoc doc = ToyKeys().Docs();
+  ASSERT_EQ(doc.keys.size(), 7u);
+  EXPECT_EQ(doc.keys[0].default_value, "2");
+  EXPECT_EQ(doc.keys[0].rule, "must be > 0");
+  EXPECT_EQ(doc.keys[1].rule, "must lie in [1, 10]");
+  EXPECT_EQ(doc.keys[3].rule, "`red`, `green`");
+  EXPECT_EQ(doc.keys[3].default_value, "`red`");
+  EXPECT_EQ(doc.keys[4].default_value, "[1]");
+  EXPECT_EQ(KeyTableMarkdown({"toy", {{"a", "m", "1", "must be > 0", "x | y"}}}),
+            "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n"
+            "| `a` | m | 1 | must be > 0 | x \\| y |\n");
+}
+
+// Every refusal of a single out-of-range value is the declared rule, word for word: the docs say what
+// the reader enforces (and the library's own IsValid agrees, or its message would show up here).
+struct SectionProbe {
+  std::string path;
+  std::function<void(const nlohmann::json&)> parse;  // parses {key: value}
+  bool rule_then_value = false;                       // data.preprocess's message form
+};
+
+std::string ExistingFile() {
+  const auto path = std::filesystem::temp_directory_path() / "pneushield_key_table_test.csv";
+  std::ofstream(path) << "time [s],x [mm],F [N]\n";
+  return path.string();
+}
+
+TEST(KeyTable, EveryRefusedValueIsRefusedByItsDeclaredRule) {
+  const std::vector<SectionProbe> probes = {
+      {"windshield.subunit", [](const nlohmann::json& s) { ParseSubunit(s, "windshield.subunit"); }},
+      {"windshield.ambient", [](const nlohmann::json& s) { ParseAmbient(s, "windshield.ambient"); }},
+      {"damper", [](nlohmann::json s) { s["law"] = "bilinear"; ParseDamper(s, "damper"); }},
+      {"solver", [](const nlohmann::json& s) { ParseSolver(s, "solver"); }},
+      {"data.preprocess",
+       [](const nlohmann::json& s) { ParseDataSection({{"files", {ExistingFile()}}, {"preprocess", s}}, "data"); },
+       true}};
+  const std::vector<double> values = {-1e9, -1e5, -1, -0.5, 0, 1e-12, 0.005, 0.05, 0.1, 0.2, 0.5, 0.52, 0.53,
+                                      0.999, 1, 1.4, 1.67, 1.7, 2, 3, 4, 15, 16, 17, 20, 400, 2048, 1e6, 1048577};
+  const std::vector<KeySectionDoc> sections = ConfigKeySections();
+  int refusals = 0;
+  for (const SectionProbe& probe : probes) {
+    const KeySectionDoc* doc = nullptr;
+    for (const auto& s : sections)
+      if (s.path == probe.path) doc = &s;
+    ASSERT_NE(doc, nullptr) << probe.path;
+    for (const KeyDoc& key : doc->keys) {
+      if (key.name == "law" || key.name == "method" || key.name == "force_velocity_table") continue;
+      for (double v : values) {
+        std::string message;
+        try {
+          probe.parse({{key.name, v}});
+        } catch (const InputError& e) {
+          message = e.what();
+        }
+        if (message.empty() || message.find("must be an integer") != std::string::npos) continue;
+        const std::string path = probe.path + "." + key.name;
+        const std::string expected = probe.rule_then_value ? path + " " + key.rule + ", got " + FormatNumber(v)
+                                                           : path + " = " + FormatNumber(v) + ": " + key.rule;
+        EXPECT_EQ(message, expected) << "value " << v;
+        ++refusals;
+      }
+    }
+  }
+  EXPECT_GT(refusals, 50);  // the probes do reach the rules
+}
+
+TEST(KeyTable, ResolvedSectionsReadBackToTheSameJson) {
+  const nlohmann::json config = {
+      {"kind", "characterize"},
+      {"windshield", {{"subunit_count", 3}, {"subunit", {{"orifice_diameter_m", 0.0021}}}}},
+      {"damper", {{"law", "table"}, {"force_velocity_table", {{0.0, 0.0}, {0.1, 300.0}}}}},
+      {"excitation", {{"mode", "longitudinal"}, {"frequencies_Hz", {0.7, 1.3}}, {"amplitudes_m", {0.002}}}},
+      {"solver", {{"method", "cycling"}, {"samples_per_period", 512}}},
+      {"output", {{"loops", true}}}};
+  const nlohmann::json resolved = ParseExperiment(config).Resolved();
+  EXPECT_EQ(resolved["windshield"]["subunit_count"], 3);
+  EXPECT_EQ(resolved["solver"]["method"], "cycling");
+  EXPECT_EQ(resolved["damper"]["force_velocity_table"].size(), 2u);
+  EXPECT_EQ(ParseExperiment(resolved).Resolved(), resolved);
+}
+
+TEST(ConfigKeys, EveryDeclaredSectionHasOneTableAndNoKeyTwice) {
+  std::set<std::string> paths;
+  for (const auto& s : ConfigKeySections()) {
+    EXPECT_TRUE(paths.insert(s.path).second) << s.path;
+    std::set<std::string> names;
+    for (const auto& k : s.keys) EXPECT_TRUE(names.insert(k.name).second) << s.path << "." << k.name;
+    EXPECT_FALSE(s.keys.empty()) << s.path;
+  }
+  for (const char* path : {"windshield", "windshield.subunit", "windshield.ambient", "damper", "excitation", "solver",
+                           "output", "simulate.measurement", "data", "data.preprocess", "design", "design.weights",
+                           "design.constraints", "design.algorithm"})
+    EXPECT_EQ(paths.count(path), 1u) << path;
+}
+
+TEST(ConfigKeys, UpdateRewritesOnlyTheTablesAfterMarkers) {
+  const std::string stale = "# doc\n" + ConfigKeysMarker("output") + "\n| old | table |\n|---|---|\n\nafter\n";
+  const std::string updated = UpdateConfigKeyTables(stale);
+  const KeySectionDoc* output = nullptr;
+  const auto sections = ConfigKeySections();
+  for (const auto& s : sections)
+    if (s.path == "output") output = &s;
+  ASSERT_NE(output, nullptr);
+  EXPECT_EQ(updated, "# doc\n" + ConfigKeysMarker("output") + "\n" + KeyTableMarkdown(*output) + "\nafter\n");
+  EXPECT_EQ(UpdateConfigKeyTables(updated), updated);
+  EXPECT_THROW(UpdateConfigKeyTables(ConfigKeysMarker("no.such.section") + "\n"), InputError);
+}
+
+}  // namespace
+}  // namespace pneushield
