@@ -15,7 +15,7 @@ const KeyTable<DesignConfig>& DesignKeys() {
   static const KeyTable<S> table(
       "design",
       {CustomKey<S>("variables", "key units", "(required)",
-                    "`{\"<name>\": [lo, hi]}`, 0 < lo < hi, from " + Join(DesignVariableNames()),
+                    "`{\"<name>\": [lo, hi]}`, 0 < lo < hi, from `" + Join(DesignVariableNames(), "`, `") + "`",
                     "continuous design variables; every other parameter from `windshield.subunit` (or `base_fit`)"),
        CustomKey<S>("subunit_count", "–", "`windshield.subunit_count`", "`[min, max]` (or one integer) in [1, 1000]",
                     "enumerated exactly; the counts run in parallel"),
@@ -75,9 +75,9 @@ const KeyTable<DesignAlgorithmOptions>& AlgorithmKeys() {
   using S = DesignAlgorithmOptions;
   static const KeyTable<S> table(
       "design.algorithm",
-      {StringKey("global", &S::global_algorithm, {}, "", "global stage (NLopt name, e.g. GN_DIRECT_L, GN_ISRES)")
+      {StringKey("global", &S::global_algorithm, {}, "", "global stage; `GN_MLSL` and `GN_MLSL_LDS` need a local one; not both `none`")
            .Allowed("`" + Join(GlobalDesignAlgorithms(), "`, `") + "`"),
-       StringKey("local", &S::local_algorithm, {}, "", "local polish (NLopt name); polish `minimax` with `LN_SBPLX`")
+       StringKey("local", &S::local_algorithm, {}, "", "local polish; polish `minimax` with `LN_SBPLX`")
            .Allowed("`" + Join(LocalDesignAlgorithms(), "`, `") + "`"),
        IntegerKey("global_evaluations", &S::global_evaluations, AtLeast(1), "per subunit count, with a global stage")
            .When(HasGlobalStage),
@@ -246,7 +246,6 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
       if (!given[i]) throw InputError("design.start: missing " + d.study.variables[i].name + " (give all or none)");
     s->Finish();
   }
-  DesignKeys().Finish(r, d);
   DesignKeys().Check(r, d);
   if (!d.study.IsValid(&why)) throw InputError(why);
   // Every design inside the bounds must be a valid windshield (e.g. charge pressure, positive volumes).
@@ -261,6 +260,7 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
 
   if (!r.Has("target")) throw InputError("design.target: required key is missing");
   d.target = ParseDesignTarget(r.Raw("target"), "design.target", base_dir);
+  DesignKeys().Finish(r, d);
   return d;
 }
 

@@ -20,7 +20,7 @@ const KeyTable<PreprocessOptions>& PreprocessKeys() {
        NumberKey("transient_tolerance", &S::transient_tolerance, "–", Positive(),
                  "start-up cycles differing more than this (relative to the force's first harmonic) are dropped"),
        NumberKey("drift_warning_fraction", &S::drift_warning_fraction, "–", Positive(),
-                 "a fitted drift larger than this fraction of the amplitude is a warning"),
+                 "a fitted stroke or force drift larger than this fraction of its amplitude is a warning"),
        IntegerKey("min_cycles", &S::min_cycles, AtLeast(2), "whole stroke cycles a record must have"),
        IntegerKey("min_samples_per_cycle", &S::min_samples_per_cycle, AtLeast(4),
                   "samples per stroke cycle a record must have"),

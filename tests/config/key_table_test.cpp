@@ -55,8 +55,8 @@ std::string ToyError(const nlohmann::json& section) {
 }
 
 TEST(KeyTable, ReadsEveryTypeOverTheDefaults) {
-  ObjectReader r(nlohmann::json{{"length_m", 0.5}, {"colour", "green"}, {"speeds_m_per_s", {2.0, 3.0}}, {"seed", 9}},
-                 "toy");
+  const nlohmann::json section = {{"length_m", 0.5}, {"colour", "green"}, {"speeds_m_per_s", {2.0, 3.0}}, {"seed", 9}};
+  ObjectReader r(section, "toy");  // keeps a reference: the JSON must outlive it
   const Toy t = ToyKeys().Parse(r, Toy{});
   EXPECT_EQ(t.length_m, 0.5);
   EXPECT_EQ(t.count, 3);  // default kept
