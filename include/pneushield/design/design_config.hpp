@@ -1,27 +1,9 @@
 #pragma once
 // The `design` section of an experiment config (kind "design"), read strictly: every error names the
-// key path, the value and the rule. Keys (defaults in brackets):
-//   variables        {"<name>": [lo, hi], ...}  continuous design variables, 0 < lo < hi, from
-//                    orifice_diameter_m, main_volume_m3, aux_volume_m3, effective_area_m2,
-//                    charge_gauge_pressure_Pa; every other parameter from windshield.subunit, or from
-//                    the fit.json named by base_fit. Outputs list the variables in name order
-//                    (JSON objects are unordered).
-//   subunit_count    [min, max] (or one integer), enumerated exactly  [windshield.subunit_count]
-//   target           {"files": [...]} | {"maxwell": {...}} | {"table": [...]} (design/target.hpp)
-//   amplitudes_m     stroke amplitudes of the target                             [[0.001]]
-//   band_Hz          [lo, hi]                                                    [[0.5, 3.0]]
-//   frequency_points log-spaced band points                                      [8]
-//   objective        "relative_least_squares" | "minimax"                        ["relative_least_squares"]
-//                    (minimax is non-smooth: polish it with LN_SBPLX or LN_NELDERMEAD, not LN_BOBYQA)
-//   weights          {"stiffness": w_K, "damping": w_C}                          [{1, 1}]
-//   constraints      {"max_total_volume_m3", "min_pressure_ratio", "max_pressure_swing_Pa"} [off]
-//   target_tolerance the target counts as met when the worst relative K' and C_eq errors over
-//                    the band are both <= this                                   [0.05]
-//   algorithm        {"global", "local", "global_evaluations", "local_evaluations", "seed", "xtol_rel",
-//                     "ftol_rel", "ftol_abs", "stop_objective", "local_initial_step",
-//                     "constraint_penalty"}  (design/design_search.hpp)
-//   start            {"<name>": value} start of a local-only search              [geometric centre]
-//   base_fit         path of a fit.json whose parameters.<name>.value override windshield.subunit
+// key path, the value and the rule. Every key, its default and rule is declared once, in the key tables
+// of design_config.cpp (`pneushield config-keys design design.weights design.constraints
+// design.algorithm`, README "Config reference"). Outputs list the variables in name order (JSON objects
+// are unordered); the target's forms are design/target.hpp's, the search's design/design_search.hpp's.
 // The solver settings are the config's `solver` section, so a design's reported K' and C_eq equal
 // what `characterize` prints for it.
 #include <filesystem>

@@ -1,11 +1,7 @@
 #pragma once
-// The `data` config section shared by loops, fit and design (measured targets):
-//   data.files       glob pattern or list of patterns (relative to the working directory)
-//   data.columns     column mapping for files without a header: [{"column": 0 | "name", "quantity":
-//                    "time" | "displacement" | "force" | "velocity" | "pressure" | "ignore", "unit": "mm"}]
-//   data.force_sign  +1 or -1 (flip a force recorded as a reaction)
-//   data.preprocess  {phase_bins, transient_tolerance, drift_warning_fraction, min_cycles,
-//                     min_samples_per_cycle, min_explained_variance, motion_threshold}
+// The `data` config section shared by loops, fit and design (measured targets): files (glob patterns),
+// columns, force_sign and data.preprocess. Every key, its default and rule is declared once, in the key
+// tables of data_section.cpp (`pneushield config-keys data data.preprocess`, README "Config reference").
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
