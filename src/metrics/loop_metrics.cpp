@@ -39,9 +39,16 @@ LoopMetrics ComputeLoopMetrics(const PeriodicLoop& loop) {
   out.loss_angle_rad = std::atan2(out.k_loss, out.k_storage);
 
   double energy = 0.0;
-  for (std::size_t j = 0; j < m; ++j) {
-    const std::size_t next = (j + 1) % m;
-    energy += 0.5 * (loop.force[j] + loop.force[next]) * (loop.displacement[next] - loop.displacement[j]);
+  if (loop.exact_sinusoid) {
+    // x = X sin(theta): dx = X cos(theta) dtheta, so the loop integral of F dx is pi*X*a1 exactly
+    // (the periodic trapezoid of F dx/dtheta); the closed trapezoid of F dx would add a bias of
+    // (2 pi/M)^2/6 that only many samples hide.
+    energy = M_PI * x_amp * out.first_harmonic_cos;
+  } else {
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t next = (j + 1) % m;
+      energy += 0.5 * (loop.force[j] + loop.force[next]) * (loop.displacement[next] - loop.displacement[j]);
+    }
   }
   out.energy_per_cycle = energy;
   const double omega = 2.0 * M_PI * loop.frequency_Hz;
@@ -57,8 +64,10 @@ LoopMetrics ComputeLoopMetrics(const PeriodicLoop& loop) {
 std::string MetricDefinitions() {
   return "first harmonic F1 = b1*sin(theta) + a1*cos(theta) of the force over one cycle of the stroke "
          "x = X*sin(theta) (discrete Fourier projection on uniform phase samples); k_storage = b1/X; "
-         "k_loss = a1/X; loss_factor = k_loss/k_storage; energy_per_cycle = closed trapezoid integral of "
-         "F dx over the sampled loop; c_eq = energy_per_cycle/(pi*omega*X^2); k_extremes = "
+         "k_loss = a1/X; loss_factor = k_loss/k_storage; energy_per_cycle = loop integral of F dx: "
+         "pi*X*a1 for a simulated sinusoidal stroke (exact for x = X*sin(theta)), the closed trapezoid "
+         "integral of F dx over the sampled loop for measured loops and for model loops compared with "
+         "them in a fit; c_eq = energy_per_cycle/(pi*omega*X^2); k_extremes = "
          "(F(x_max) - F(x_min))/(2X)";
 }
 

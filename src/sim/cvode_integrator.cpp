@@ -111,6 +111,12 @@ int CvodeIntegrator::SensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector,
         sdot[i] = sum;
       }
     }
+    if (data->frequency_column >= 0 && data->frequency_column < ns) {
+      if (!data->element->Derivatives(x, 0.0, state, data->frequency_source.data())) return 1;
+      const double omega = 2.0 * M_PI / data->stroke->Period();
+      double* sdot = N_VGetArrayPointer(ysdot[data->frequency_column]);
+      for (int i = 0; i < n; ++i) sdot[i] -= data->frequency_source[static_cast<std::size_t>(i)] / omega;
+    }
     if (!data->parameter_indices.empty()) {
       // Parameter sensitivities add the source scale * df/dp.
       if (!data->element->DerivativesParameterJacobian(x, x_dot, N_VGetArrayPointer(y),
@@ -150,6 +156,14 @@ void CvodeIntegrator::SetParameterSources(int first_column, std::vector<int> par
   data_.parameter_jacobian.assign(static_cast<std::size_t>(n_ * columns), 0.0);
 }
 
+void CvodeIntegrator::SetFrequencySource(int column) {
+  PNEUSHIELD_CHECK(!initialised_) << "SetFrequencySource after the first Integrate";
+  PNEUSHIELD_CHECK(column >= 0 && column < sensitivity_count_)
+      << "frequency column " << column << " of " << sensitivity_count_ << " sensitivities";
+  data_.frequency_column = column;
+  data_.frequency_source.assign(static_cast<std::size_t>(n_), 0.0);
+}
+
 IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, double t1, const double* state0,
                                              const double* sens0, const std::vector<double>& sample_times,
                                              const SampleObserver& observer, double* state1, double* sens1) {
@@ -172,7 +186,12 @@ IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, do
           "CVodeSetErrHandlerFn");
     if (sensitivity_count_ > 0) {
       Check(CVodeSensInit(cvode_, sensitivity_count_, CV_STAGGERED, SensitivityRhs, sens_), "CVodeSensInit");
-      Check(CVodeSensEEtolerances(cvode_), "CVodeSensEEtolerances");
+      if (settings_.sensitivity_rtol > 0.0) {
+        std::vector<double> abstol(static_cast<std::size_t>(sensitivity_count_), settings_.sensitivity_atol);
+        Check(CVodeSensSStolerances(cvode_, settings_.sensitivity_rtol, abstol.data()), "CVodeSensSStolerances");
+      } else {
+        Check(CVodeSensEEtolerances(cvode_), "CVodeSensEEtolerances");
+      }
       // Sensitivities feed Newton and a first-order correction only; the state's error control suffices.
       Check(CVodeSetSensErrCon(cvode_, settings_.sensitivity_error_control ? SUNTRUE : SUNFALSE),
             "CVodeSetSensErrCon");

@@ -25,6 +25,9 @@ struct IntegratorSettings {
   long max_steps = 200000;
   // Include the sensitivities in the local error test (CVodeSetSensErrCon); off by default.
   bool sensitivity_error_control = false;
+  // Sensitivity tolerances of that test (CVodeSensSStolerances); rtol 0: the state's (CVodeSensEEtolerances).
+  double sensitivity_rtol = 0.0;
+  double sensitivity_atol = 0.0;
 };
 
 struct IntegrationResult {
@@ -58,6 +61,13 @@ class CvodeIntegrator {
   // directions (s' = J s). Call before the first Integrate; an empty list switches the sources off.
   void SetParameterSources(int first_column, std::vector<int> parameter_indices, std::vector<double> scales);
 
+  // Sensitivity column `column` becomes d state / d omega at fixed stroke phase (omega = 2 pi/period,
+  // start state held fixed): s' = J s + (df/dx_dot * x_dot - f)/omega, taken as -f(x, 0, y)/omega,
+  // which is exact for derivatives affine in the stroke velocity (the subunit's volume rate, the
+  // damper's stretch rate). Only the sweep predictor uses it, so an error there costs iterations,
+  // never accuracy. Call before the first Integrate.
+  void SetFrequencySource(int column);
+
  private:
   struct CallbackData {
     const ForceElement* element = nullptr;
@@ -76,6 +86,8 @@ class CvodeIntegrator {
     std::vector<int> parameter_indices;
     std::vector<double> parameter_scales;
     std::vector<double> parameter_jacobian;
+    int frequency_column = -1;  // SetFrequencySource; -1: none
+    std::vector<double> frequency_source;
   };
   static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data);
   static int Jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* user_data, N_Vector,

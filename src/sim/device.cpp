@@ -90,6 +90,7 @@ LoopResponse Device::Respond(const Stroke& stroke, const SolverOptions& options,
     out.periods_integrated += r.periods_integrated;
     out.min_pressure_ratio = std::min(out.min_pressure_ratio, r.min_pressure_ratio);
     out.warm_start.push_back(r.shooting_state);
+    out.warm_slope.push_back(r.shooting_slope);
     if (!r.ok() && out.ok()) {
       out.status = r.status;
       out.message = r.message;
@@ -170,6 +171,7 @@ LoopResponse Device::Respond(const Stroke& stroke, const SolverOptions& options,
       out.loop.frequency_Hz = sine->frequency_Hz();
       out.loop.amplitude = std::abs(sine->amplitude());
       out.loop.phase_of_first_sample_rad = sine->phase_rad() + (sine->amplitude() < 0 ? M_PI : 0.0);
+      out.loop.exact_sinusoid = true;  // the displacement samples are the stroke itself
       if (out.loop.amplitude > 0.0) {
         out.metrics = ComputeLoopMetrics(out.loop);
         out.has_metrics = true;

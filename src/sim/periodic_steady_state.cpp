@@ -30,17 +30,33 @@ struct PeriodRun {
   sim_internal::IntegrationResult integration;
 };
 
+// The shooting sensitivities take part in the error test, with their own loose tolerances: a loop
+// accepted after one period is corrected to first order along them, so an uncontrolled monodromy
+// error (measured: 6.6e-5 on one loop at rtol 3e-8) would pass straight into the metrics. At 1e-5
+// the control costs no extra steps at the default rtol.
+constexpr double kSensitivityRtol = 1e-5;
+constexpr double kSensitivityAtol = 1e-6;  // per unit shooting coordinate
+
+sim_internal::IntegratorSettings Settings(const SolverOptions& options) {
+  sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, kMaxStepsPerPeriod};
+  settings.sensitivity_error_control = true;
+  settings.sensitivity_rtol = kSensitivityRtol;
+  settings.sensitivity_atol = kSensitivityAtol;
+  return settings;
+}
+
 class PeriodIntegrator {
  public:
+  // frequency_column >= 0: that sensitivity column is d state/d omega (CvodeIntegrator::SetFrequencySource).
   PeriodIntegrator(const ForceElement& element, const Stroke& stroke, const SolverOptions& options,
-                   int sensitivity_count)
+                   int sensitivity_count, int frequency_column = -1)
       : element_(element),
         stroke_(stroke),
         n_(element.StateSize()),
         ns_(sensitivity_count),
         period_(stroke.Period()),
-        integrator_(element, sim_internal::IntegratorSettings{options.rtol, options.atol_Pa, kMaxStepsPerPeriod},
-                    sensitivity_count) {
+        integrator_(element, Settings(options), sensitivity_count) {
+    if (frequency_column >= 0) integrator_.SetFrequencySource(frequency_column);
     const int m = options.samples_per_period;
     sample_times_.resize(static_cast<std::size_t>(m));
     for (int j = 0; j < m; ++j) sample_times_[static_cast<std::size_t>(j)] = period_ * j / m;
@@ -225,10 +241,12 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
   }
 
   const Eigen::MatrixXd selection = sim_internal::ShootingSelection(element);
-  PeriodIntegrator integrator(element, stroke, options, m);
+  // Columns: the m shooting directions, then (frequency_slope) d state/d omega.
+  const int ns = m + (options.frequency_slope ? 1 : 0);
+  PeriodIntegrator integrator(element, stroke, options, ns, options.frequency_slope ? m : -1);
   std::vector<double> state(static_cast<std::size_t>(n));
   std::vector<double> dstate_dz(static_cast<std::size_t>(n * m));  // row-major n x m
-  std::vector<double> sens0(static_cast<std::size_t>(n * m));      // column-major n x m
+  std::vector<double> sens0(static_cast<std::size_t>(n * ns), 0.0);  // column-major n x ns
   // Accept the first-order corrected loop when the Newton step is small enough that its neglected
   // second-order term (~ step^2) is below pss_tolerance.
   const double accept_step = std::sqrt(options.pss_tolerance);
@@ -260,17 +278,26 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
       continue;
     }
     const Eigen::Map<const Eigen::VectorXd> end_state(run.end_state.data(), n);
-    const Eigen::Map<const Eigen::MatrixXd> end_sens(run.end_sensitivity.data(), n, m);
+    const Eigen::Map<const Eigen::MatrixXd> end_sens(run.end_sensitivity.data(), n, m);  // leading m columns
     const Eigen::Map<const Eigen::VectorXd> z_vec(z.data(), m);
     const Eigen::VectorXd residual = selection * end_state - z_vec;
     const Eigen::MatrixXd jacobian = selection * end_sens - Eigen::MatrixXd::Identity(m, m);
     if (sample) last_swing = run.swing;
     const double scale = Scale(last_swing > 0.0 ? last_swing : 0.0, element, options);
     // Minimum-norm Newton step: a family of periodic orbits (e.g. a closed orifice, where every
-    // charge split is periodic) makes the Jacobian singular with a zero residual.
-    Eigen::VectorXd step = jacobian.completeOrthogonalDecomposition().solve(-residual);
-    if (sample && residual.lpNorm<Eigen::Infinity>() <= options.pss_tolerance * scale) step.setZero();
-    const double relative_step = step.lpNorm<Eigen::Infinity>() / scale;
+    // charge split is periodic) makes the Jacobian singular with a zero residual; there a residual
+    // within pss_tolerance and a step beyond the acceptance radius is integration noise, and the orbit
+    // is kept as integrated. A small step is still taken: a weakly contracting orbit (monodromy
+    // eigenvalue near 1, at high frequency) is off by residual/(1 - eigenvalue), far more than its
+    // residual (measured: 1.4e-5 on a 10 Hz pressure swing when the step was dropped).
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> decomposition = jacobian.completeOrthogonalDecomposition();
+    Eigen::VectorXd step = decomposition.solve(-residual);
+    double relative_step = step.lpNorm<Eigen::Infinity>() / scale;
+    if (sample && residual.lpNorm<Eigen::Infinity>() <= options.pss_tolerance * scale &&
+        !(relative_step <= accept_step)) {
+      step.setZero();
+      relative_step = 0.0;
+    }
     if (std::isfinite(relative_step) && relative_step <= accept_step && !sample) {
       // Accepted without samples: integrate the corrected orbit once more for its loop.
       for (int i = 0; i < m; ++i) z[static_cast<std::size_t>(i)] += step(i);
@@ -282,11 +309,18 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
       // Loop of the orbit through z + step, to first order: y_j + S_j * step.
       const std::size_t samples = integrator.sample_times().size();
       for (std::size_t j = 0; j < samples; ++j) {
-        const Eigen::Map<const Eigen::MatrixXd> s_j(run.sensitivity.data() + j * static_cast<std::size_t>(n * m), n, m);
+        const Eigen::Map<const Eigen::MatrixXd> s_j(run.sensitivity.data() + j * static_cast<std::size_t>(n * ns), n, m);
         Eigen::Map<Eigen::VectorXd> y_j(run.states.data() + j * static_cast<std::size_t>(n), n);
         y_j += s_j * step;
       }
       for (int i = 0; i < m; ++i) z[static_cast<std::size_t>(i)] += step(i);
+      if (options.frequency_slope) {
+        // Orbit condition G(z, omega) = P y_T - z = 0: dz/d ln(f) = -omega * G_z^-1 * P dy_T/d omega.
+        const Eigen::Map<const Eigen::VectorXd> dy_domega(run.end_sensitivity.data() + static_cast<std::size_t>(n * m), n);
+        const double omega = 2.0 * M_PI / stroke.Period();
+        const Eigen::VectorXd slope = decomposition.solve(-(selection * dy_domega)) * omega;
+        out.shooting_slope.assign(slope.data(), slope.data() + m);
+      }
       out.status = SolveStatus::kConverged;
       out.periodicity_error = relative_step * relative_step;
       out.shooting_state = z;

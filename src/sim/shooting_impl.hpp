@@ -23,19 +23,31 @@ inline Eigen::MatrixXd ShootingSelection(const ForceElement& element) {
   return selection;
 }
 
-// Minimum of a smooth periodic signal from uniform samples: the lowest sample refined by the vertex of
-// the parabola through it and its neighbours (error O(h^3) instead of the sample's O(h^2)), so the
-// extreme does not depend on the loop's sample count.
+// Minimum of a smooth periodic signal from uniform samples: the lowest sample refined by the minimum
+// of the quartic through it and its two neighbours on each side (value error O(h^5); the parabola
+// through three samples left 2e-5 on a 10 Hz pressure swing at 256 samples), so the extreme does not
+// depend on the loop's sample count.
 inline double PeriodicMinimum(const std::vector<double>& v) {
   const std::size_t m = v.size();
   if (m == 0) return 0.0;
   const std::size_t j = static_cast<std::size_t>(std::min_element(v.begin(), v.end()) - v.begin());
-  if (m < 3) return v[j];
-  const double a = v[(j + m - 1) % m], b = v[j], c = v[(j + 1) % m];
-  const double curvature = a - 2.0 * b + c;
-  if (!(curvature > 0.0)) return b;
-  const double refined = b - (c - a) * (c - a) / (8.0 * curvature);
-  return std::min(b, refined);
+  if (m < 5) return v[j];
+  const double a = v[(j + m - 2) % m], b = v[(j + m - 1) % m], c = v[j], d = v[(j + 1) % m], e = v[(j + 2) % m];
+  // p(s) = c + c1 s + c2 s^2 + c3 s^3 + c4 s^4 in units of the sample spacing, exact through the five.
+  const double c1 = (a - 8.0 * b + 8.0 * d - e) / 12.0;
+  const double c2 = (-a + 16.0 * b - 30.0 * c + 16.0 * d - e) / 24.0;
+  const double c3 = (-a + 2.0 * b - 2.0 * d + e) / 12.0;
+  const double c4 = (a - 4.0 * b + 6.0 * c - 4.0 * d + e) / 24.0;
+  if (!(c2 > 0.0)) return c;
+  double s = std::clamp(-c1 / (2.0 * c2), -1.0, 1.0);
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    const double slope = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * 4.0 * c4));
+    const double curvature = 2.0 * c2 + s * (6.0 * c3 + s * 12.0 * c4);
+    if (!(curvature > 0.0)) break;
+    s = std::clamp(s - slope / curvature, -1.0, 1.0);
+  }
+  const double refined = c + s * (c1 + s * (c2 + s * (c3 + s * c4)));
+  return std::min(c, refined);
 }
 
 }  // namespace pneushield::sim_internal

@@ -142,9 +142,10 @@ TEST(DesignEvaluator, InvalidOrFailingDesignsAreMarkedNotThrown) {
   EXPECT_THAT(failed.failure_message, HasSubstr("1 Hz, 0.001 m: "));
 }
 
-// Justifies using the config's solver settings (rtol 1e-9, 2048 samples) for the objective: tighter
-// settings change J by far less than any figure a designer reads, while 256 samples would bias C_eq
-// by the trapezoid's (2 pi/256)^2/6 = 1e-4 (measured: J changes 2.6e-4 relative).
+// Justifies using the config's solver settings (the defaults: rtol 1e-8, 256 samples) for the
+// objective: tighter settings change J by far less than any figure a designer reads. The sample count
+// no longer biases C_eq: the loop energy of a simulated sinusoid is pi*X*a1, exact for that stroke
+// (the closed trapezoid of F dx it replaced biased C_eq by (2 pi/256)^2/6 = 1e-4 at 256 samples).
 TEST(DesignEvaluator, ObjectiveIsConvergedAtTheDefaultSolverSettings) {
   WindshieldParams w;
   w.subunit_count = 5;
@@ -157,8 +158,8 @@ TEST(DesignEvaluator, ObjectiveIsConvergedAtTheDefaultSolverSettings) {
   EXPECT_NEAR(j_default, j_tight, kConvergedRelTolerance * j_tight);
   p.solver.rtol = 1e-9;
   p.solver.samples_per_period = 256;
-  const double j_coarse = DesignEvaluator(p).Evaluate(w).objective;
-  EXPECT_GT(std::abs(j_coarse - j_tight), 10.0 * std::abs(j_default - j_tight));
+  const double j_few_samples = DesignEvaluator(p).Evaluate(w).objective;
+  EXPECT_NEAR(j_few_samples, j_tight, kConvergedRelTolerance * j_tight);
 }
 
 }  // namespace

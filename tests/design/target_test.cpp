@@ -19,8 +19,8 @@ using ::testing::HasSubstr;
 
 // Interpolation and table lookups are exact arithmetic on given numbers.
 constexpr double kExact = 1e-12;
-// Maxwell loops are ellipses (linear law): the PSS is converged to 1e-9 and the only bias is the
-// closed trapezoid's (2 pi/M)^2/6 = 1.6e-6 on the energy (C_eq) at M = 2048 samples.
+// Maxwell loops are ellipses (linear law): the energy of a simulated sinusoid is exact (pi*X*a1), so
+// what is left is the default solver settings' stated accuracy, 1e-5.
 constexpr double kMaxwellRelTolerance = 1e-5;
 // Measured loops: 256 phase bins bias the energy by (2 pi/256)^2/6 = 1.0e-4; cubic resampling < 1e-5.
 constexpr double kMeasuredRelTolerance = 1e-3;

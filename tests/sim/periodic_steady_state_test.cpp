@@ -115,12 +115,14 @@ TEST(Conservation, ClosedOrificeLoopEnclosesNoArea) {
   }
 }
 
-TEST(Convergence, TighterTolerancesChangeMetricsByLessThan1e6) {
+TEST(Convergence, TighterTolerancesChangeMetricsByLessThanTheStatedAccuracy) {
   const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
   SolverOptions tight;
   tight.rtol /= 10;
   tight.pss_tolerance /= 10;
-  constexpr double kTolerance = 1e-6;
+  // The accuracy the default settings promise (tests/sim/default_tolerance_test.cpp; measured here
+  // 2.1e-6 at 10 Hz, 0.5 mm).
+  constexpr double kTolerance = 1e-5;
   for (double x : {0.5e-3, 3e-3}) {
     for (double f : {0.25, 1.0, 4.0, 10.0}) {
       const auto a = Loop(device, f, x).metrics;
@@ -135,14 +137,19 @@ TEST(Convergence, TighterTolerancesChangeMetricsByLessThan1e6) {
 TEST(Convergence, ShootingAndCyclingLandOnTheSameOrbit) {
   WindshieldParams refill;
   refill.subunit.refill_time_constant_s = 2.0;  // short, so cycling converges in a reasonable count
+  // Both at the earlier, tighter settings (rtol 1e-9, pss_tolerance 1e-9), so the orbits agree far
+  // below the defaults' stated 1e-5.
+  SolverOptions shooting;
+  shooting.rtol = 1e-9;
+  shooting.pss_tolerance = 1e-9;
   for (const WindshieldParams& w : {WindshieldParams{}, refill}) {
     const Device device(w, ExcitationMode::kLongitudinal);
-    SolverOptions cycling;
+    SolverOptions cycling = shooting;
     cycling.method = PssMethod::kCycling;
     cycling.max_periods = 5000;
     constexpr double kTolerance = 1e-6;
     for (double f : {0.5, 3.0}) {
-      const auto a = Loop(device, f, 2e-3);
+      const auto a = Loop(device, f, 2e-3, shooting);
       const auto b = Loop(device, f, 2e-3, cycling);
       EXPECT_NEAR(a.metrics.k_storage, b.metrics.k_storage, kTolerance * std::abs(b.metrics.k_storage)) << f;
       EXPECT_NEAR(a.metrics.c_eq, b.metrics.c_eq, kTolerance * std::abs(b.metrics.c_eq)) << f;
@@ -200,6 +207,9 @@ TEST(SampledStroke, PeriodicSplineStrokeReproducesTheSinusoidLoop) {
   PeriodicLoop loop = b.loop;
   loop.amplitude = x;
   loop.frequency_Hz = f;
+  // The spline is the sinusoid to ~1e-9, so the loop energy may use the exact-sinusoid rule, as the
+  // sinusoid's own loop does; the closed trapezoid would differ from it by its (2 pi/M)^2/6 bias.
+  loop.exact_sinusoid = true;
   const auto m = ComputeLoopMetrics(loop);
   EXPECT_NEAR(m.k_storage, a.metrics.k_storage, 1e-6 * a.metrics.k_storage);
   EXPECT_NEAR(m.c_eq, a.metrics.c_eq, 1e-6 * a.metrics.c_eq);

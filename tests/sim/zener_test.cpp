@@ -21,7 +21,7 @@ constexpr double kK = 1.4;
 // The stroke is 1 um: pressure swings of ~50 Pa stay far inside the laminar band (~600 Pa) and the
 // gas-spring nonlinearity (Ae0*X/Va0 ~ 6e-5) enters the first harmonic only at second order.
 constexpr double kStroke_m = 1e-6;
-// Issue requirement is 1e-4; the solver and the 2048-sample trapezoid (bias 1.6e-6) do better.
+// Issue requirement is 1e-4; the default solver settings (stated accuracy 1e-5) do better.
 constexpr double kRelativeTolerance = 2e-5;
 
 double PsiSubsonic(double r) {

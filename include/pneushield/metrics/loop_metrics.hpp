@@ -14,6 +14,10 @@ struct PeriodicLoop {
   double phase_of_first_sample_rad = 0.0;
   std::vector<double> displacement;  // m (rad in yaw mode)
   std::vector<double> force;         // N (N m in yaw mode)
+  // True only for a simulated sinusoidal stroke, whose displacement is exactly offset + X*sin(theta_j):
+  // the loop energy is then pi*X*a1 (spectrally accurate in the sample count). Measured loops (phase
+  // averages, not exact sinusoids) leave it false and keep the closed trapezoid integral of F dx.
+  bool exact_sinusoid = false;
 };
 
 struct LoopMetrics {
@@ -26,7 +30,8 @@ struct LoopMetrics {
   double loss_factor = 0.0;         // K''/K'
   double k_abs = 0.0;               // |K*|
   double loss_angle_rad = 0.0;      // atan2(K'', K')
-  double energy_per_cycle = 0.0;    // closed trapezoid integral of F dx over the sampled loop
+  double energy_per_cycle = 0.0;    // loop integral of F dx: pi*X*a1 for an exact sinusoid, else the
+                                    // closed trapezoid over the sampled loop
   double c_eq = 0.0;                // E/(pi*w*X^2)
   double k_extremes = 0.0;          // (F(x_max) - F(x_min))/(2X)
 };

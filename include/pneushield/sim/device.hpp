@@ -28,6 +28,7 @@ struct LoopResponse {
   bool has_metrics = false;           // sinusoidal strokes only
   LoopMetrics metrics;
   WarmStart warm_start;
+  WarmStart warm_slope;  // d warm_start/d ln(f) per orbit with solver.frequency_slope (entries may be empty)
   bool ok() const { return status == SolveStatus::kConverged; }
 };
 

@@ -13,13 +13,19 @@ enum class PssMethod { kShooting, kCycling };
 PssMethod PssMethodFromString(const std::string& name);  // "shooting", "cycling"
 std::string ToString(PssMethod method);
 
+// Defaults from the accuracy study tests/sim/default_tolerance_test.cpp: every metric within 1e-5
+// (relative) of a tightly converged run. rtol 1e-9, pss_tolerance 1e-9 and 2048 samples give the
+// earlier, tighter accuracy (README, solver).
 struct SolverOptions {
-  double rtol = 1e-9;             // CVODE relative tolerance
+  double rtol = 1e-8;             // CVODE relative tolerance
   double atol_Pa = 1e-6;          // CVODE absolute tolerance on pressures (state is P - P0)
-  double pss_tolerance = 1e-9;    // accepted periodicity error of the loop, relative to the state's swing
+  double pss_tolerance = 3e-6;    // accepted periodicity error of the loop, relative to the state's swing
   int max_periods = 400;          // periods integrated per loop before giving up
   PssMethod method = PssMethod::kShooting;
-  int samples_per_period = 2048;  // uniform loop samples used for metrics and loop CSVs
+  int samples_per_period = 256;   // uniform loop samples used for metrics and loop CSVs
+  // Not a config key: shooting also returns d z/d ln(f) of the orbit (one more sensitivity column),
+  // for the frequency predictor of a sweep (Characterize sets it).
+  bool frequency_slope = false;
   bool IsValid(std::string* why) const;
 };
 
@@ -40,6 +46,7 @@ struct PeriodicResponse {
   std::vector<double> force;         // element force at the samples
   std::vector<double> state;         // row-major samples x state_size
   std::vector<double> shooting_state;  // z at t = 0 of the converged orbit (warm start for a neighbour)
+  std::vector<double> shooting_slope;  // d shooting_state/d ln(f) with options.frequency_slope (else empty)
   double min_pressure_ratio = 1.0;     // lowest downstream/upstream pressure ratio over the loop
   bool ok() const { return status == SolveStatus::kConverged; }
 };
