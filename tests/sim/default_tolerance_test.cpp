@@ -3,14 +3,16 @@
 // pss_tolerance 1e-13, 4096 samples). Over the benchmark grid (sizing-example subunit, 20
 // log-spaced frequencies 0.25-10 Hz x 0.5/1/2/3 mm, a warm-started sweep as characterize runs it)
 // and over the default experiment (its four devices, 30 frequencies at 1 mm) every metric of the
-// defaults lies within 1e-5 (relative) of the tight run. Measured here (2026-12): worst 3e-6 on the
-// grid, driven by rtol; rtol 1e-7 reaches ~1.2e-5. What allows 256 samples is the exact loop energy
+// defaults lies within 1e-5 (relative) of the tight run. Measured (2026-12): worst 2.2e-6 on the grid
+// and 9e-7 on the default experiment, 1.1 periods per loop; rtol 1e-7 would reach 1.0e-5 and
+// pss_tolerance 3e-5 1.5e-5 (the first-order corrected loop). What allows 256 samples is the exact loop energy
 // of a simulated sinusoid, E = pi*X*a1: the closed trapezoid of F dx it replaces is biased by
 // (2 pi/M)^2/6 = 1e-4 at M = 256, checked below against that closed form. The earlier defaults
 // (rtol 1e-9, pss_tolerance 1e-9, 2048 samples) stay available as settings and are tighter still.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -22,7 +24,7 @@ namespace {
 
 // The accuracy the defaults promise (README, solver).
 constexpr double kStatedAccuracy = 1e-5;
-// The earlier defaults: measured worst 4e-7 on the grid; the bound leaves room for platform rounding.
+// The earlier defaults: measured worst 3.5e-7 on the grid; the bound leaves room for platform rounding.
 constexpr double kEarlierSettingsAccuracy = 2e-6;
 
 std::vector<double> GridFrequencies() {
@@ -88,6 +90,12 @@ double WorstRelativeDifference(const CharacterizationResult& run, const Characte
   return worst;
 }
 
+std::string Scientific(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2e", value);
+  return text;
+}
+
 class DefaultSolverSettings : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -106,7 +114,7 @@ TEST_F(DefaultSolverSettings, EveryGridMetricWithinTheStatedAccuracyOfATightRun)
   const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
   const CharacterizationResult standard = Sweep(device, GridFrequencies(), kGridAmplitudes, SolverOptions{});
   const double worst = WorstRelativeDifference(standard, *grid_reference_, kStatedAccuracy, "grid");
-  RecordProperty("worst_relative_difference", std::to_string(worst));
+  RecordProperty("worst_relative_difference", Scientific(worst));
   RecordProperty("periods_per_loop", std::to_string(standard.mean_periods_per_loop()));
 }
 
@@ -114,7 +122,7 @@ TEST_F(DefaultSolverSettings, EarlierSettingsRemainAvailableAndTighter) {
   const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
   const CharacterizationResult earlier = Sweep(device, GridFrequencies(), kGridAmplitudes, EarlierSettings());
   const double worst = WorstRelativeDifference(earlier, *grid_reference_, kEarlierSettingsAccuracy, "earlier");
-  RecordProperty("worst_relative_difference", std::to_string(worst));
+  RecordProperty("worst_relative_difference", Scientific(worst));
 }
 
 // Why 256 samples suffice for the energy: the exact-sinusoid rule E = pi*X*a1 is spectrally accurate,
@@ -161,7 +169,7 @@ TEST(DefaultSolverSettingsOnTheDefaultExperiment, EveryMetricWithinTheStatedAccu
     const CharacterizationResult reference = Sweep(device, f, x, TightSettings());
     worst = std::max(worst, WorstRelativeDifference(standard, reference, kStatedAccuracy, v.label));
   }
-  RecordProperty("worst_relative_difference", std::to_string(worst));
+  RecordProperty("worst_relative_difference", Scientific(worst));
 }
 
 }  // namespace
