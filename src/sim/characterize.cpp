@@ -89,9 +89,9 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
   for (std::size_t i = 0; i < na; ++i) amplitude_order[i] = i;
   std::stable_sort(amplitude_order.begin(), amplitude_order.end(),
                    [&](std::size_t a, std::size_t b) { return std::abs(amplitudes[a]) < std::abs(amplitudes[b]); });
-  // Every orbit also returns its slope along frequency, for the predictor of the next one.
+  // With frequency_slope every orbit also returns its slope along frequency, for the predictor.
   SolverOptions solver = options.solver;
-  solver.frequency_slope = options.solver.method == PssMethod::kShooting;
+  solver.frequency_slope = options.frequency_slope && options.solver.method == PssMethod::kShooting;
   WarmStart warm;
   for (std::size_t a : amplitude_order) {
     ConditionResult& c = result.conditions[a * nf];

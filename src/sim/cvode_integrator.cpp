@@ -188,6 +188,8 @@ IntegrationResult CvodeIntegrator::Integrate(const Stroke& stroke, double t0, do
       Check(CVodeSensInit(cvode_, sensitivity_count_, CV_STAGGERED, SensitivityRhs, sens_), "CVodeSensInit");
       if (settings_.sensitivity_rtol > 0.0) {
         std::vector<double> abstol(static_cast<std::size_t>(sensitivity_count_), settings_.sensitivity_atol);
+        // The frequency column feeds only the sweep predictor: it never limits a step.
+        if (data_.frequency_column >= 0) abstol[static_cast<std::size_t>(data_.frequency_column)] = 1e100;
         Check(CVodeSensSStolerances(cvode_, settings_.sensitivity_rtol, abstol.data()), "CVodeSensSStolerances");
       } else {
         Check(CVodeSensEEtolerances(cvode_), "CVodeSensEEtolerances");

@@ -3,8 +3,8 @@
 // pss_tolerance 1e-13, 4096 samples). Over the benchmark grid (sizing-example subunit, 20
 // log-spaced frequencies 0.25-10 Hz x 0.5/1/2/3 mm, a warm-started sweep as characterize runs it)
 // and over the default experiment (its four devices, 30 frequencies at 1 mm) every metric of the
-// defaults lies within 1e-5 (relative) of the tight run. Measured (2026-12): worst 2.2e-6 on the grid
-// and 9e-7 on the default experiment, 1.1 periods per loop; rtol 1e-7 would reach 1.0e-5 and
+// defaults lies within 1e-5 (relative) of the tight run. Measured (2026-12): worst 2.6e-6 on the grid
+// and 9e-7 on the default experiment, 1.6 periods per loop; rtol 1e-7 would reach 1.0e-5 and
 // pss_tolerance 3e-5 1.5e-5 (the first-order corrected loop). What allows 256 samples is the exact loop energy
 // of a simulated sinusoid, E = pi*X*a1: the closed trapezoid of F dx it replaces is biased by
 // (2 pi/M)^2/6 = 1e-4 at M = 256, checked below against that closed form. The earlier defaults
@@ -24,7 +24,7 @@ namespace {
 
 // The accuracy the defaults promise (README, solver).
 constexpr double kStatedAccuracy = 1e-5;
-// The earlier defaults: measured worst 3.5e-7 on the grid; the bound leaves room for platform rounding.
+// The earlier defaults: measured worst 1.4e-7 on the grid; the bound leaves room for platform rounding.
 constexpr double kEarlierSettingsAccuracy = 2e-6;
 
 std::vector<double> GridFrequencies() {

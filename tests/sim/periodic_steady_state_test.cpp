@@ -158,18 +158,27 @@ TEST(Convergence, ShootingAndCyclingLandOnTheSameOrbit) {
   }
 }
 
-// The frequency predictor (cubic Hermite through the two previous orbits and their slopes) lands the
-// first Newton step within the acceptance radius: only the first two loops of a chain need a second
-// period (the floor is 1; the value-only predictor needed 1.6 at these tolerances).
-TEST(Sweep, WarmStartedSweepNeedsAtMost1Point2PeriodsPerLoop) {
+// The frequency predictor with orbit slopes (cubic Hermite through the two previous orbits and their
+// slopes) lands the first Newton step within the acceptance radius: only the first two loops of a
+// chain need a second period (the floor is 1). The default value-only predictor needs at most 2.
+TEST(Sweep, WarmStartedSweepNeedsAtMost1Point2PeriodsPerLoopWithSlopes) {
   const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
   std::vector<double> f;
   for (int i = 0; i < 30; ++i) f.push_back(0.25 * std::pow(40.0, i / 29.0));
   CharacterizationOptions options;
+  const auto plain = Characterize(device, f, {0.5e-3, 1e-3, 2e-3, 3e-3}, options);
+  EXPECT_EQ(plain.failures, 0);
+  EXPECT_LE(plain.mean_periods_per_loop(), 2.0);
+  options.frequency_slope = true;
   const auto r = Characterize(device, f, {0.5e-3, 1e-3, 2e-3, 3e-3}, options);
   EXPECT_EQ(r.failures, 0);
   constexpr double kPeriodsPerLoop = 1.2;
   EXPECT_LE(r.mean_periods_per_loop(), kPeriodsPerLoop);
+  // Same orbits either way: the predictor only moves the first guess.
+  constexpr double kStatedAccuracy = 1e-5;
+  for (std::size_t i = 0; i < r.conditions.size(); ++i)
+    EXPECT_NEAR(r.conditions[i].response.metrics.k_storage, plain.conditions[i].response.metrics.k_storage,
+                kStatedAccuracy * plain.conditions[i].response.metrics.k_storage);
 }
 
 TEST(Sweep, ThreadCountDoesNotChangeResults) {

@@ -22,6 +22,11 @@ struct CharacterizationOptions {
   SolverOptions solver;
   int threads = 1;
   bool keep_loops = false;  // otherwise loop samples are dropped after the metrics are taken
+  // Predict each orbit from the previous orbits and their slopes d z/d ln(f) (cubic Hermite; one
+  // more sensitivity column per period): 1.1 instead of 1.6 periods per loop on the benchmark grid,
+  // but each period costs ~30 % more. Off by default, by profile: 2 % fewer instructions on the
+  // benchmark grid, 16 % more on the default experiment's denser sweep.
+  bool frequency_slope = false;
 };
 
 struct CharacterizationResult {

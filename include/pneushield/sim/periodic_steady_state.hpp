@@ -24,7 +24,7 @@ struct SolverOptions {
   PssMethod method = PssMethod::kShooting;
   int samples_per_period = 256;   // uniform loop samples used for metrics and loop CSVs
   // Not a config key: shooting also returns d z/d ln(f) of the orbit (one more sensitivity column),
-  // for the frequency predictor of a sweep (Characterize sets it).
+  // for the frequency predictor of a sweep (Characterize sets it with CharacterizationOptions::frequency_slope).
   bool frequency_slope = false;
   bool IsValid(std::string* why) const;
 };
