@@ -59,7 +59,7 @@ target_include_directories(pneushield_core
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(pneushield_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared Ceres::ceres ${PNEUSHIELD_NLOPT_TARGET} GSL::gsl OpenSSL::Crypto)
 target_compile_options(pneushield_core PRIVATE -Wall -Wextra)
 
@@ -101,7 +101,7 @@ set_target_properties(pneushield_fmu PROPERTIES PREFIX "" POSITION_INDEPENDENT_C
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(pneushield_fmu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src
                            ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(pneushield_fmu PRIVATE nlohmann_json::nlohmann_json SUNDIALS::cvodes_static
+target_link_libraries(pneushield_fmu PRIVATE nlohmann_json::nlohmann_json SUNDIALS::cvodes_static SUNDIALS::arkode_static
   SUNDIALS::nvecserial_static SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static)
 target_compile_options(pneushield_fmu PRIVATE -Wall -Wextra)
 target_link_options(pneushield_fmu PRIVATE -static-libstdc++ -static-libgcc -Wl,--exclude-libs,ALL -Wl,-z,defs

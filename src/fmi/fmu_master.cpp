@@ -153,7 +153,9 @@ std::vector<std::string> CheckModelDescription(const ModelDescription& md) {
   const std::set<std::string> variabilities = {"constant", "fixed", "tunable", "discrete", "continuous"};
   const std::set<std::string> types = {"Real", "Integer", "Boolean", "String", "Enumeration"};
   std::map<std::string, std::string> names;
-  std::map<std::pair<std::string, long long>, std::string> references;
+  // Alias sets: variables of one base type sharing a valueReference (FMI 2.0, 2.2.7). References are
+  // unique per base type only: a Real and a Boolean with one number are two different variables.
+  std::map<std::pair<std::string, long long>, std::vector<std::size_t>> aliases;
   int independents = 0;
   for (std::size_t i = 0; i < md.variables.size(); ++i) {
     const DescribedVariable& v = md.variables[i];
@@ -163,9 +165,7 @@ std::vector<std::string> CheckModelDescription(const ModelDescription& md) {
     if (v.value_reference < 0) problem(where + ": valueReference missing or not an unsigned integer");
     // Integer and Enumeration share one value-reference space.
     const std::string space = v.type == "Enumeration" ? "Integer" : v.type;
-    if (v.value_reference >= 0 && !references.emplace(std::make_pair(space, v.value_reference), v.name).second)
-      problem(where + ": valueReference " + std::to_string(v.value_reference) + " (" + space + ") already used by \"" +
-              references[{space, v.value_reference}] + "\"");
+    if (v.value_reference >= 0) aliases[{space, v.value_reference}].push_back(i);
     if (!types.count(v.type)) problem(where + ": type element \"" + v.type + "\" is not Real/Integer/Boolean/String/Enumeration");
     if (!causalities.count(v.causality)) problem(where + ": unknown causality \"" + v.causality + "\"");
     if (!variabilities.count(v.variability)) problem(where + ": unknown variability \"" + v.variability + "\"");
@@ -216,6 +216,36 @@ std::vector<std::string> CheckModelDescription(const ModelDescription& md) {
       problem(where + ": unit \"" + v.unit + "\" is not in UnitDefinitions");
   }
   if (independents > 1) problem(std::to_string(independents) + " independent variables (at most one)");
+  // Aliases are one value under several names: at most one of them can be set from outside (input or
+  // parameter) or carry the value's start, constants and variables do not mix, and Real aliases share
+  // their unit.
+  for (const auto& [key, members] : aliases) {
+    if (members.size() < 2) continue;
+    std::string list;
+    for (std::size_t i : members) list += (list.empty() ? "\"" : ", \"") + md.variables[i].name + "\"";
+    const std::string set = "valueReference " + std::to_string(key.second) + " (" + key.first + ") is shared by " + list;
+    int settable = 0, with_start = 0, constants = 0, independent = 0;
+    std::set<std::string> constant_starts, units;
+    for (std::size_t i : members) {
+      const DescribedVariable& v = md.variables[i];
+      settable += v.causality == "input" || v.causality == "parameter";
+      independent += v.causality == "independent";
+      if (v.variability == "constant") {
+        ++constants;
+        if (v.has_start) constant_starts.insert(v.start);
+      } else {
+        with_start += v.has_start;
+      }
+      if (key.first == "Real") units.insert(v.unit);
+    }
+    if (settable > 1) problem(set + ": aliases, of which at most one may be an input or a parameter (" + std::to_string(settable) + " are)");
+    if (settable > 0 && independent > 0) problem(set + ": an alias of the independent variable cannot be set (input or parameter)");
+    if (with_start > 1) problem(set + ": aliases, of which at most one may have a start value (" + std::to_string(with_start) + " have)");
+    if (constant_starts.size() > 1) problem(set + ": constant aliases with different start values");
+    if (constants != 0 && constants != static_cast<int>(members.size()))
+      problem(set + ": aliases must be all constant or all non-constant");
+    if (units.size() > 1) problem(set + ": Real aliases must have the same unit");
+  }
   std::set<int> listed(md.output_indices.begin(), md.output_indices.end());
   if (listed.size() != md.output_indices.size()) problem("ModelStructure/Outputs lists an index twice");
   for (std::size_t i = 0; i < md.variables.size(); ++i) {

@@ -114,14 +114,14 @@ void Subunit::UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup
   *dq_ddown = scale * dpsi;
 }
 
+double Subunit::UpstreamFlowValue(double p_up, double p_down) const {
+  // The flow of UpstreamFlow, the same operations, without the slope (the right-hand side's hot path).
+  const double beta = 1.0 - 0.5 * temperature_exponent_;
+  return flow_prefactor_ * std::pow(p_up, beta) * flow_function_.Value(p_down / p_up);
+}
+
 double Subunit::OrificeMassFlow(double pa, double pb) const {
-  double q, d1, d2;
-  if (pa >= pb) {
-    UpstreamFlow(pa, pb, &q, &d1, &d2);
-    return q;
-  }
-  UpstreamFlow(pb, pa, &q, &d1, &d2);
-  return -q;
+  return pa >= pb ? UpstreamFlowValue(pa, pb) : -UpstreamFlowValue(pb, pa);
 }
 
 void Subunit::OrificeMassFlowDerivatives(double pa, double pb, double* dq_dpa, double* dq_dpb) const {

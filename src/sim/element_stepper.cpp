@@ -1,5 +1,6 @@
 #include "pneushield/sim/element_stepper.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -15,6 +16,16 @@
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
+namespace {
+
+// The explicit pair is used while |lambda| h (a Gershgorin bound of the Jacobian at the step's start
+// times the interval) stays within this: well inside Dormand-Prince's real stability interval (~3.3),
+// leaving room for the Jacobian to grow during the step.
+constexpr double kExplicitStiffnessLimit = 1.0;
+// Internal explicit steps per Step call before the call falls back to BDF (a stiff or rough interval).
+constexpr long kExplicitMaxSteps = 200;
+
+}  // namespace
 
 struct ElementStepper::Impl {
   const ElementStepper* owner = nullptr;
@@ -26,6 +37,7 @@ struct ElementStepper::Impl {
   SUNLinearSolver linear_solver = nullptr;
   void* cvode = nullptr;
   bool initialised = false;
+  void* erk = nullptr;  // ARKODE ERKStep, created at the first explicit step
   // Per call.
   double t0 = 0.0;
   const StrokeSegment* segments = nullptr;
@@ -33,6 +45,7 @@ struct ElementStepper::Impl {
   std::string callback_error;
 
   ~Impl() {
+    if (erk) ERKStepFree(&erk);
     if (cvode) CVodeFree(&cvode);
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
@@ -122,6 +135,52 @@ ElementStepper::ElementStepper(std::vector<const ForceElement*> elements, const 
 
 ElementStepper::~ElementStepper() = default;
 
+bool ElementStepper::NonStiff(double interval, const StrokeSegment* segments, const double* state) const {
+  Impl& m = *impl_;
+  double bound = 0.0;
+  for (int i = 0; i < ElementCount(); ++i) {
+    const ForceElement& element = *elements_[static_cast<std::size_t>(i)];
+    const int n = element.StateSize();
+    m.block.resize(static_cast<std::size_t>(n * n));
+    if (!element.StateJacobian(segments[i].position, segments[i].velocity, state + offsets_[static_cast<std::size_t>(i)],
+                               m.block.data()))
+      return false;
+    for (int r = 0; r < n; ++r) {
+      double row = 0.0;
+      for (int c = 0; c < n; ++c) row += std::abs(m.block[static_cast<std::size_t>(r * n + c)]);
+      bound = std::max(bound, row);
+    }
+  }
+  return std::isfinite(bound) && bound * interval <= kExplicitStiffnessLimit;
+}
+
+bool ElementStepper::StepExplicit(double t0, double t1, double* state) {
+  Impl& m = *impl_;
+  // Everything is set afresh for each call (ReInit clears the step and error history), so a step
+  // depends only on its inputs.
+  int flag = 0;
+  if (!m.erk) {
+    m.erk = ERKStepCreate(Impl::Rhs, t0, m.y, m.context);
+    if (!m.erk) return false;
+    flag = ERKStepSetUserData(m.erk, &m);
+    if (flag >= 0) flag = ERKStepSVtolerances(m.erk, m.settings.rtol, m.abstol);
+    if (flag >= 0) flag = ERKStepSetTableNum(m.erk, ARKODE_DORMAND_PRINCE_7_4_5);
+    if (flag >= 0) flag = ERKStepSetErrHandlerFn(m.erk, [](int, const char*, const char*, char*, void*) {}, nullptr);
+  } else {
+    flag = ERKStepReInit(m.erk, Impl::Rhs, t0, m.y);
+  }
+  if (flag >= 0) flag = ERKStepSetMaxNumSteps(m.erk, kExplicitMaxSteps);
+  if (flag >= 0) flag = ERKStepSetStopTime(m.erk, t1);
+  // The whole interval first: the error test shortens it when needed.
+  if (flag >= 0) flag = ERKStepSetInitStep(m.erk, t1 - t0);
+  if (flag < 0) return false;
+  double t = t0;
+  flag = ERKStepEvolve(m.erk, t1, m.y, &t, ARK_NORMAL);
+  if (flag < 0 || !m.callback_error.empty()) return false;
+  for (int i = 0; i < size_; ++i) state[i] = NV_Ith_S(m.y, i);
+  return true;
+}
+
 StepOutcome ElementStepper::Step(double t0, double t1, const StrokeSegment* segments, double* state,
                                  double initial_step) {
   StepOutcome outcome;
@@ -140,6 +199,23 @@ StepOutcome ElementStepper::Step(double t0, double t1, const StrokeSegment* segm
   m.t0 = t0;
   m.segments = segments;
   m.callback_error.clear();
+  try {
+    if (m.settings.explicit_when_nonstiff && NonStiff(t1 - t0, segments, state)) {
+      if (StepExplicit(t0, t1, state)) {
+        outcome.method = StepMethod::kExplicit;
+        long steps = 0;
+        ERKStepGetNumSteps(m.erk, &steps);
+        outcome.internal_steps = steps;
+        return outcome;
+      }
+      // A failed or too long explicit attempt: BDF from the same start.
+      for (int i = 0; i < size_; ++i) NV_Ith_S(m.y, i) = state[i];
+      m.callback_error.clear();
+    }
+  } catch (const std::exception& error) {
+    return fail(std::string("force element failed at the step's start: ") + error.what());
+  }
+  outcome.method = StepMethod::kBdf;
   auto check = [&](int flag, const char* call) {
     if (flag < 0) {
       outcome.ok = false;

@@ -1,7 +1,8 @@
 // FMU step cost: one 1 ms co-simulation step (inputs set, fmi2DoStep, Fx read) of a five-subunit
 // windshield under a 1 Hz, 1 mm sinusoidal stroke, through the FMI 2.0 C interface of the exported
 // FMU. Subunits at the reference point share one integration; at five lateral positions (yaw lever
-// arms) they are five. Target: under 20 us per step.
+// arms) they are five, driven by dx alone or by dx and a 1 mrad, 0.7 Hz yaw (five distinct strokes).
+// Target: under 20 us per step.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -13,7 +14,7 @@
 namespace pneushield {
 namespace {
 
-void FmuStep(benchmark::State& state, bool spread) {
+void FmuStep(benchmark::State& state, bool spread, double yaw_rad) {
   nlohmann::json raw = {{"kind", "simulate"},
                         {"model", "windshield"},
                         {"windshield", {{"subunit_count", 5}}},
@@ -29,15 +30,17 @@ void FmuStep(benchmark::State& state, bool spread) {
   std::filesystem::remove(context.out_dir);
   fmi::FmuInstance instance(fmu, "bench");
   const unsigned dx = instance.ValueReference("dx"), dx_dot = instance.ValueReference("dx_dot"),
+                 dyaw = instance.ValueReference("dyaw"), dyaw_dot = instance.ValueReference("dyaw_dot"),
                  fx = instance.ValueReference("Fx");
   instance.SetupExperiment(0.0);
   instance.EnterInitializationMode();
   instance.ExitInitializationMode();
-  const double w = 2.0 * M_PI, x = 1e-3, h = 1e-3;
+  const double w = 2.0 * M_PI, x = 1e-3, h = 1e-3, wy = 0.7 * w;
   double t = 0.0;
   std::vector<double> out;
   for (auto _ : state) {
-    instance.SetReal({dx, dx_dot}, {x * std::sin(w * t), x * w * std::cos(w * t)});
+    instance.SetReal({dx, dx_dot, dyaw, dyaw_dot}, {x * std::sin(w * t), x * w * std::cos(w * t),
+                                                    yaw_rad * std::sin(wy * t), yaw_rad * wy * std::cos(wy * t)});
     if (instance.DoStep(t, h) != fmi::FmuStatus::kOk) {
       state.SkipWithError("fmi2DoStep failed");
       break;
@@ -48,10 +51,12 @@ void FmuStep(benchmark::State& state, bool spread) {
   }
 }
 
-void BM_FmuStep5SubunitsAtReferencePoint(benchmark::State& state) { FmuStep(state, false); }
-void BM_FmuStep5SubunitsSpreadLaterally(benchmark::State& state) { FmuStep(state, true); }
+void BM_FmuStep5SubunitsAtReferencePoint(benchmark::State& state) { FmuStep(state, false, 0.0); }
+void BM_FmuStep5SubunitsSpreadLaterally(benchmark::State& state) { FmuStep(state, true, 0.0); }
+void BM_FmuStep5SubunitsSpreadLaterallyWithYaw(benchmark::State& state) { FmuStep(state, true, 1e-3); }
 BENCHMARK(BM_FmuStep5SubunitsAtReferencePoint)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_FmuStep5SubunitsSpreadLaterally)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_FmuStep5SubunitsSpreadLaterallyWithYaw)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 
 }  // namespace
 }  // namespace pneushield

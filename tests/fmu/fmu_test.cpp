@@ -444,6 +444,77 @@ TEST(FmuDescription, CheckerFindsBrokenRules) {
   EXPECT_THROW(fmi::ParseModelDescription("<fmiModelDescription><oops></fmiModelDescription>", "bad.xml"), InputError);
 }
 
+// A model description around the given ScalarVariables; the first variable is the only output.
+std::vector<std::string> CheckVariables(const std::string& variables) {
+  const std::string xml = R"(<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="{1}">
+  <CoSimulation modelIdentifier="m"/>
+  <ModelVariables>
+)" + variables + R"(
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>)";
+  return fmi::CheckModelDescription(fmi::ParseModelDescription(xml, "aliases.xml"));
+}
+
+TEST(FmuDescription, CheckerAcceptsLegalAliases) {
+  // FMI 2.0 2.2.7: one valueReference may name several variables of one base type (aliases: one value),
+  // and references are unique per base type only.
+  const auto problems = CheckVariables(R"(
+    <ScalarVariable name="force" valueReference="5" causality="output" variability="continuous"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="force_alias" valueReference="5" causality="local" variability="continuous"><Real unit="N"/></ScalarVariable>
+    <ScalarVariable name="gain" valueReference="7" causality="parameter" variability="fixed"><Real start="2"/></ScalarVariable>
+    <ScalarVariable name="gain_copy" valueReference="7" causality="calculatedParameter" variability="fixed"><Real/></ScalarVariable>
+    <ScalarVariable name="pi" valueReference="8" causality="local" variability="constant"><Real start="3.14"/></ScalarVariable>
+    <ScalarVariable name="pi_too" valueReference="8" causality="local" variability="constant"><Real start="3.14"/></ScalarVariable>
+    <ScalarVariable name="count" valueReference="5" causality="parameter" variability="fixed"><Integer start="3"/></ScalarVariable>
+    <ScalarVariable name="flag" valueReference="5" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>)");
+  EXPECT_EQ(problems, std::vector<std::string>{}) << Join(problems, "\n");
+}
+
+TEST(FmuDescription, CheckerRejectsConflictingAliases) {
+  struct Case {
+    const char* variables;
+    const char* expected;
+  };
+  const Case cases[] = {
+      // Two inputs on one value: the master could set it twice with different values.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real/></ScalarVariable>
+          <ScalarVariable name="u1" valueReference="2" causality="input" variability="continuous"><Real start="0"/></ScalarVariable>
+          <ScalarVariable name="u2" valueReference="2" causality="input" variability="continuous"><Real start="0"/></ScalarVariable>)",
+       "at most one may be an input or a parameter"},
+      // Two start values for one value.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real/></ScalarVariable>
+          <ScalarVariable name="a" valueReference="3" causality="local" variability="continuous" initial="exact"><Real start="1"/></ScalarVariable>
+          <ScalarVariable name="b" valueReference="3" causality="local" variability="continuous" initial="exact"><Real start="2"/></ScalarVariable>)",
+       "at most one may have a start value"},
+      // A constant aliased with a variable.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real/></ScalarVariable>
+          <ScalarVariable name="c" valueReference="1" causality="local" variability="constant"><Real start="1"/></ScalarVariable>)",
+       "all constant or all non-constant"},
+      // Constants that disagree.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real/></ScalarVariable>
+          <ScalarVariable name="c1" valueReference="4" causality="local" variability="constant"><Real start="1"/></ScalarVariable>
+          <ScalarVariable name="c2" valueReference="4" causality="local" variability="constant"><Real start="2"/></ScalarVariable>)",
+       "constant aliases with different start values"},
+      // One value in two units.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real unit="N"/></ScalarVariable>
+          <ScalarVariable name="y_kN" valueReference="1" causality="local" variability="continuous"><Real unit="kN"/></ScalarVariable>)",
+       "same unit"},
+      // Integer and Enumeration share one reference space.
+      {R"(<ScalarVariable name="y" valueReference="1" causality="output" variability="continuous"><Real/></ScalarVariable>
+          <ScalarVariable name="n" valueReference="6" causality="parameter" variability="fixed"><Integer start="1"/></ScalarVariable>
+          <ScalarVariable name="e" valueReference="6" causality="parameter" variability="fixed"><Enumeration declaredType="E" start="1"/></ScalarVariable>)",
+       "(Integer) is shared by \"n\", \"e\""},
+  };
+  for (const Case& c : cases) {
+    const auto problems = CheckVariables(c.variables);
+    EXPECT_TRUE(std::any_of(problems.begin(), problems.end(),
+                            [&](const std::string& p) { return p.find(c.expected) != std::string::npos; }))
+        << c.expected << "\n" << Join(problems, "\n");
+  }
+}
+
 TEST(FmuSpec, ReadsBackEveryModelValueOfTheResolvedConfig) {
   nlohmann::json raw = WindshieldConfig();
   raw["windshield"]["subunit"] = {{"orifice_diameter_m", 1.2e-3}, {"aux_volume_m3", 6e-3}, {"refill_time_constant_s", 30.0},

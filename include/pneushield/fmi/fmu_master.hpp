@@ -31,8 +31,10 @@ struct ModelDescription {
 
 // Throws InputError "<name>:<line>: ..." when the XML is not well formed or lacks fmiModelDescription.
 ModelDescription ParseModelDescription(const std::string& xml, const std::string& name_for_messages);
-// Rule violations of FMI 2.0 (unique names and value references, causality/variability combinations,
-// initial and start rules, start within min/max, ModelStructure outputs); empty when none.
+// Rule violations of FMI 2.0 (unique names; value references unique per base type except aliases,
+// which must not conflict (at most one input/parameter and one start value, constants only with
+// constants of one value, one unit); causality/variability combinations, initial and start rules,
+// start within min/max, ModelStructure outputs); empty when none.
 std::vector<std::string> CheckModelDescription(const ModelDescription& description);
 
 enum class FmuStatus { kOk, kWarning, kDiscard, kError, kFatal, kPending };

@@ -85,6 +85,7 @@ class Subunit final : public ForceElement {
  private:
   // Mass flow from the upstream (higher) to the downstream side and its partial derivatives.
   void UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup, double* dq_ddown) const;
+  double UpstreamFlowValue(double p_up, double p_down) const;
 
   SubunitParams params_;
   Ambient ambient_;

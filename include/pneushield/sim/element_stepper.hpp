@@ -3,6 +3,12 @@
 // (the FMU): each Step restarts the integrator from the given state, so a step depends only on its
 // inputs (state, strokes, interval) and a saved state can be stepped again with identical results.
 // Every element's state is integrated in one system; the SUNDIALS handles stay private to sim/.
+//
+// A restarted BDF method starts at order 1 with a tiny step and needs 10-20 internal steps to cross
+// a 1 ms interval at rtol 1e-9. When the interval is non-stiff (|lambda| h <= 1 for a Gershgorin bound
+// of the Jacobian at its start), an explicit Dormand-Prince 5(4) pair (ARKODE ERKStep, same error
+// control and tolerances) tries the whole interval in one step instead, about 7 evaluations; stiff
+// intervals, and explicit attempts that fail or take too many steps, go to CVODE's BDF.
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,7 +21,10 @@ struct StepperSettings {
   double rtol = 1e-9;
   double atol_Pa = 1e-6;
   long max_steps = 100000;  // internal steps per Step call
+  bool explicit_when_nonstiff = true;  // false: always CVODE BDF
 };
+
+enum class StepMethod { kExplicit, kBdf };
 
 // An element's stroke over one step, a cubic in the time s since the step's start.
 struct StrokeSegment {
@@ -28,6 +37,7 @@ struct StepOutcome {
   bool ok = true;
   std::string message;  // names the failing call or element state when !ok
   long internal_steps = 0;
+  StepMethod method = StepMethod::kBdf;  // what integrated the step
 };
 
 class ElementStepper {
@@ -50,6 +60,9 @@ class ElementStepper {
   StepOutcome Step(double t0, double t1, const StrokeSegment* segments, double* state, double initial_step = 0.0);
 
  private:
+  bool NonStiff(double interval, const StrokeSegment* segments, const double* state) const;
+  bool StepExplicit(double t0, double t1, double* state);
+
   struct Impl;
   std::vector<const ForceElement*> elements_;
   std::vector<int> offsets_;
