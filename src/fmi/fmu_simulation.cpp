@@ -1,5 +1,6 @@
 #include "pneushield/fmi/fmu_simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -41,7 +42,21 @@ struct FmuSimulation::Models {
   std::vector<int> group_of;     // element -> distinct-stroke group
   std::vector<double> group_y, group_z;
   int block = 0;                 // states per group
-  std::unique_ptr<ElementStepper> stepper;
+  StepperSettings settings;
+  // steppers[k]: k groups in one system (the distinct ones of a step), built on first use.
+  std::vector<std::unique_ptr<ElementStepper>> steppers;
+  // Per-step scratch: the distinct groups, each group's distinct one, their segments and states.
+  std::vector<std::size_t> distinct;
+  std::vector<std::size_t> representative;
+  std::vector<StrokeSegment> segments, packed_segments;
+  std::vector<double> state, packed_state;
+  ElementStepper* Stepper(std::size_t count) {
+    if (!steppers[count]) {
+      std::vector<const ForceElement*> elements(count, &element());
+      steppers[count] = std::make_unique<ElementStepper>(elements, settings);
+    }
+    return steppers[count].get();
+  }
   const ForceElement& element() const {
     return subunit ? static_cast<const ForceElement&>(*subunit) : static_cast<const ForceElement&>(*damper);
   }
@@ -139,12 +154,11 @@ bool FmuSimulation::BuildModels() {
     models->group_of.push_back(group);
   }
   models->block = models->element().StateSize();
-  std::vector<const ForceElement*> elements(models->group_y.size(), &models->element());
-  StepperSettings settings;
-  settings.rtol = spec_.rtol;
-  settings.atol_Pa = spec_.atol_Pa;
+  models->settings.rtol = spec_.rtol;
+  models->settings.atol_Pa = spec_.atol_Pa;
+  models->steppers.resize(models->group_y.size() + 1);
   try {
-    models->stepper = std::make_unique<ElementStepper>(elements, settings);
+    models->Stepper(models->group_y.size());
   } catch (const std::exception& error) {
     return Fail(std::string("integrator set-up failed: ") + error.what());
   }
@@ -303,8 +317,10 @@ bool FmuSimulation::DoStep(double current_time, double step) {
     const double from_position = d[axis * kMaxDerivativeOrder + order - 1];
     return std::isnan(from_position) ? 0.0 : from_position;
   };
-  std::vector<StrokeSegment> segments(groups);
-  std::vector<double> state = snapshot_.state;
+  std::vector<StrokeSegment>& segments = models_->segments;
+  std::vector<double>& state = models_->state;
+  segments.assign(groups, StrokeSegment());
+  state = snapshot_.state;
   for (std::size_t g = 0; g < groups; ++g) {
     const double y = models_->group_y[g], z = models_->group_z[g];
     auto combine = [&](double ax, double apitch, double ayaw) { return ax + apitch * z - ayaw * y; };
@@ -325,8 +341,42 @@ bool FmuSimulation::DoStep(double current_time, double step) {
       state[g * block] = p * std::pow(ratio, sub.params().polytropic_exponent) - sub.charge_pressure_Pa();
     }
   }
-  const StepOutcome outcome = models_->stepper->Step(snapshot_.time, snapshot_.time + step, segments.data(), state.data(),
-                                                      kFirstInternalStep * step);
+  // Groups with the same stroke and state bits (subunits spread laterally, driven by dx alone) are
+  // one integration: the distinct ones are stepped together and the others copied. The grouping
+  // depends only on the step's inputs, so a repeated step repeats it.
+  std::vector<std::size_t>& distinct = models_->distinct;
+  std::vector<std::size_t>& representative = models_->representative;
+  distinct.clear();
+  representative.assign(groups, 0);
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::size_t d = 0;
+    for (; d < distinct.size(); ++d) {
+      const std::size_t o = distinct[d];
+      if (std::memcmp(&segments[g], &segments[o], sizeof(StrokeSegment)) == 0 &&
+          std::memcmp(&state[g * block], &state[o * block], block * sizeof(double)) == 0)
+        break;
+    }
+    if (d == distinct.size()) distinct.push_back(g);
+    representative[g] = d;
+  }
+  std::vector<StrokeSegment>& packed_segments = models_->packed_segments;
+  std::vector<double>& packed_state = models_->packed_state;
+  packed_segments.resize(distinct.size());
+  packed_state.resize(distinct.size() * block);
+  for (std::size_t d = 0; d < distinct.size(); ++d) {
+    packed_segments[d] = segments[distinct[d]];
+    std::copy_n(&state[distinct[d] * block], block, &packed_state[d * block]);
+  }
+  ElementStepper* stepper = nullptr;
+  try {
+    stepper = models_->Stepper(distinct.size());
+  } catch (const std::exception& error) {
+    return Fail(std::string("fmi2DoStep: integrator set-up failed: ") + error.what());
+  }
+  const StepOutcome outcome = stepper->Step(snapshot_.time, snapshot_.time + step, packed_segments.data(),
+                                            packed_state.data(), kFirstInternalStep * step);
+  for (std::size_t g = 0; g < groups && outcome.ok; ++g)
+    std::copy_n(&packed_state[representative[g] * block], block, &state[g * block]);
   if (!outcome.ok) {
     const std::vector<std::string> names = models_->element().StateNames();
     std::string states;

@@ -171,9 +171,18 @@ bool Subunit::StateJacobian(double x, double x_dot, const double* state, double*
   if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
   const double ta = Temperature(pa);
   const double tb = Temperature(pb);
-  const double q = OrificeMassFlow(pa, pb);
-  double dq_dpa, dq_dpb;
-  OrificeMassFlowDerivatives(pa, pb, &dq_dpa, &dq_dpb);
+  // The flow and its slopes from one evaluation (the values of OrificeMassFlow and its derivatives).
+  double q, dq_dpa, dq_dpb, dq_dup, dq_ddown;
+  if (pa >= pb) {
+    UpstreamFlow(pa, pb, &q, &dq_dup, &dq_ddown);
+    dq_dpa = dq_dup;
+    dq_dpb = dq_ddown;
+  } else {
+    UpstreamFlow(pb, pa, &q, &dq_dup, &dq_ddown);
+    q = -q;
+    dq_dpa = -dq_ddown;
+    dq_dpb = -dq_dup;
+  }
   const double e = temperature_exponent_;
   const double q_supply = refill_conductance_ * (p0_ - pa);
   jac[0] = n_ / va *

@@ -52,6 +52,8 @@ nlohmann::json DamperConfig() {
 struct Exported {
   testing::TempDir dir;
   fs::path windshield_fmu, damper_fmu;
+  fs::path windshield_default_rtol_fmu;  // solver.rtol left at its default (what fmu_bench steps)
+  fs::path windshield_spread_fmu;        // five subunits at y = -1.2 ... 1.2 m
   Table windshield_loop, damper_loop, windshield_characteristics;
 };
 
@@ -76,6 +78,17 @@ Exported& Shared() {
         x->damper_loop = loop;
       }
     }
+    nlohmann::json spread = WindshieldConfig();
+    spread["windshield"]["subunit_lateral_positions_m"] = {-1.2, -0.6, 0.0, 0.6, 1.2};
+    const fs::path spread_file = x->dir.WriteJson("windshield_spread.json", spread);
+    x->windshield_spread_fmu = x->dir.path() / "windshield_spread.fmu";
+    EXPECT_EQ(RunCli({"export-fmu", "--config", spread_file.string(), "--out", x->windshield_spread_fmu.string()}).exit_code, 0);
+    nlohmann::json config = WindshieldConfig();
+    config["solver"].erase("rtol");
+    const fs::path file = x->dir.WriteJson("windshield_default_rtol.json", config);
+    x->windshield_default_rtol_fmu = x->dir.path() / "windshield_default_rtol.fmu";
+    const CliResult r = RunCli({"export-fmu", "--config", file.string(), "--out", x->windshield_default_rtol_fmu.string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
     return x;
   }();
   return *e;
@@ -150,6 +163,27 @@ TEST(FmuVsSimulate, WindshieldForceAndPressuresOverASteadyPeriodAt1ms) {
   EXPECT_LT(pb_error / MaxAbs(swing_b), tolerance) << pb_error << " Pa of " << MaxAbs(swing_b);
   std::printf("windshield: force %.3g, pa %.3g, pb %.3g relative\n", force_error / MaxAbs(force),
               pa_error / MaxAbs(swing_a), pb_error / MaxAbs(swing_b));
+}
+
+TEST(FmuVsSimulate, WindshieldAtTheDefaultSolverToleranceMeetsTheSameTarget) {
+  // The FMU as exported from a config that leaves solver.rtol at its default (1e-9), against the tight
+  // simulate run: the benchmarked configuration is as accurate as the brief asks.
+  const Exported& e = Shared();
+  const auto fmu = LastPeriod(e.windshield_default_rtol_fmu, {"Fx", "subunit[1].pressure_b"}, 12, true);
+  const std::vector<double> force = Column(e.windshield_loop, "force_N");
+  const std::vector<double> pb = Column(e.windshield_loop, "pressure_b_Pa");
+  ASSERT_EQ(fmu[0].size(), force.size());
+  const double p0 = 101325.0 + 5e5;
+  double force_error = 0, pb_error = 0, swing_b = 0;
+  for (std::size_t j = 0; j < force.size(); ++j) {
+    force_error = std::max(force_error, std::abs(-fmu[0][j] - force[j]));
+    pb_error = std::max(pb_error, std::abs(fmu[1][j] - pb[j]));
+    swing_b = std::max(swing_b, std::abs(pb[j] - p0));
+  }
+  const double tolerance = 1e-6;
+  EXPECT_LT(force_error / MaxAbs(force), tolerance);
+  EXPECT_LT(pb_error / swing_b, tolerance);
+  std::printf("default rtol: force %.3g, pb %.3g relative\n", force_error / MaxAbs(force), pb_error / swing_b);
 }
 
 TEST(FmuVsSimulate, DamperForceOverASteadyPeriodAt1ms) {
@@ -255,6 +289,54 @@ TEST(FmuState, RollingBackAStepAndRedoingItIsBitIdentical) {
   EXPECT_NE(other[0], first[0]);
   EXPECT_EQ(instance.FreeState(&state), FmuStatus::kOk);
   EXPECT_EQ(state, nullptr);
+}
+
+TEST(FmuState, SpreadSubunitsShareTheirIntegrationUntilAYawSeparatesThem) {
+  // Driven by dx alone, subunits spread laterally see one stroke and are integrated once: the same
+  // bits as subunits at the reference point. A yaw then gives five strokes; rolling back across that
+  // change and redoing it stays bit-identical.
+  const Exported& e = Shared();
+  fmi::Fmu at_reference(e.windshield_fmu), spread(e.windshield_spread_fmu);
+  fmi::FmuInstance a(at_reference, "reference"), b(spread, "spread");
+  testing::FmuDriver da(&a, {kAmplitude, kFrequency, true}), db(&b, {kAmplitude, kFrequency, true});
+  ASSERT_EQ(da.Initialise(), FmuStatus::kOk);
+  ASSERT_EQ(db.Initialise(), FmuStatus::kOk);
+  const double h = 1e-3;
+  std::vector<double> fa, fb;
+  for (int i = 0; i < 200; ++i) {
+    ASSERT_EQ(da.Step(i * h, h), FmuStatus::kOk);
+    ASSERT_EQ(db.Step(i * h, h), FmuStatus::kOk);
+    ASSERT_EQ(a.GetReal({a.ValueReference("Fx")}, &fa), FmuStatus::kOk);
+    ASSERT_EQ(b.GetReal({b.ValueReference("Fx")}, &fb), FmuStatus::kOk);
+    ASSERT_EQ(fa[0], fb[0]) << "step " << i;
+  }
+  const unsigned dyaw = b.ValueReference("dyaw"), dyaw_dot = b.ValueReference("dyaw_dot");
+  std::vector<unsigned> vr;
+  for (const auto& v : spread.description().variables)
+    if (v.causality == "output") vr.push_back(static_cast<unsigned>(v.value_reference));
+  void* state = nullptr;
+  ASSERT_EQ(b.GetState(&state), FmuStatus::kOk);
+  auto yawed = [&](std::vector<double>* out) {
+    for (int i = 200; i < 220; ++i) {
+      const double t = i * h, w = 2.0 * M_PI * 0.7;
+      ASSERT_EQ(b.SetReal({dyaw, dyaw_dot}, {1e-3 * std::sin(w * t), 1e-3 * w * std::cos(w * t)}), FmuStatus::kOk);
+      ASSERT_EQ(db.Step(t, h), FmuStatus::kOk);
+    }
+    ASSERT_EQ(b.GetReal(vr, out), FmuStatus::kOk);
+  };
+  std::vector<double> first, second;
+  yawed(&first);
+  ASSERT_EQ(b.SetState(state), FmuStatus::kOk);
+  yawed(&second);
+  ASSERT_EQ(first.size(), second.size());
+  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(double)), 0);
+  std::vector<double> f1, f5, mz;
+  ASSERT_EQ(b.GetReal({b.ValueReference("subunit[1].force")}, &f1), FmuStatus::kOk);
+  ASSERT_EQ(b.GetReal({b.ValueReference("subunit[5].force")}, &f5), FmuStatus::kOk);
+  ASSERT_EQ(b.GetReal({b.ValueReference("Mz")}, &mz), FmuStatus::kOk);
+  EXPECT_NE(f1[0], f5[0]);  // the yaw separated them
+  EXPECT_NE(mz[0], 0.0);
+  EXPECT_EQ(b.FreeState(&state), FmuStatus::kOk);
 }
 
 // Runs n steps of 1 ms and returns Fx after each.
