@@ -166,6 +166,11 @@ bool ElementStepper::StepExplicit(double t0, double t1, double* state) {
     if (flag >= 0) flag = ERKStepSVtolerances(m.erk, m.settings.rtol, m.abstol);
     if (flag >= 0) flag = ERKStepSetTableNum(m.erk, ARKODE_DORMAND_PRINCE_7_4_5);
     if (flag >= 0) flag = ERKStepSetErrHandlerFn(m.erk, [](int, const char*, const char*, char*, void*) {}, nullptr);
+    if (flag < 0) {
+      ERKStepFree(&m.erk);  // not half set up for the next call
+      m.erk = nullptr;
+      return false;
+    }
   } else {
     flag = ERKStepReInit(m.erk, Impl::Rhs, t0, m.y);
   }
