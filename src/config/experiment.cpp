@@ -178,6 +178,9 @@ nlohmann::json ExperimentConfig::Resolved() const {
                      {"subunit", ToJson(windshield.subunit)},
                      {"ambient", {{"pressure_Pa", windshield.ambient.pressure_Pa},
                                   {"temperature_K", windshield.ambient.temperature_K}}}};
+  // Only when given: resolved configs without heights stay as they were.
+  if (!windshield.subunit_vertical_positions_m.empty())
+    j["windshield"]["subunit_vertical_positions_m"] = windshield.subunit_vertical_positions_m;
   j["damper"] = ToJson(damper);
   j["excitation"] = {{"mode", ToString(excitation.mode)}, {"frequencies_Hz", excitation.frequencies_Hz}};
   j["excitation"][excitation.mode == ExcitationMode::kYaw ? "amplitudes_rad" : "amplitudes_m"] = excitation.amplitudes;
@@ -268,13 +271,14 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
   if (auto w = top.Object("windshield")) {
     e.windshield.subunit_count = w->Integer("subunit_count", 1);
     e.windshield.subunit_lateral_positions_m = w->NumberArray("subunit_lateral_positions_m", {});
+    e.windshield.subunit_vertical_positions_m = w->NumberArray("subunit_vertical_positions_m", {});
     if (w->Has("subunit")) e.windshield.subunit = ParseSubunit(w->Raw("subunit"), w->PathOf("subunit"));
     if (auto a = w->Object("ambient")) {
       e.windshield.ambient.pressure_Pa = a->Number("pressure_Pa", e.windshield.ambient.pressure_Pa);
       e.windshield.ambient.temperature_K = a->Number("temperature_K", e.windshield.ambient.temperature_K);
       a->Finish({"pressure_Pa", "temperature_K"});
     }
-    w->Finish({"subunit_count", "subunit_lateral_positions_m", "subunit", "ambient"});
+    w->Finish({"subunit_count", "subunit_lateral_positions_m", "subunit_vertical_positions_m", "subunit", "ambient"});
   }
   std::string why;
   if (!e.windshield.IsValid(e.excitation.mode, &why)) throw InputError(why);

@@ -122,12 +122,20 @@ FmuSpec FmuSpecFromResolvedConfig(const nlohmann::json& resolved) {
     throw InputError("windshield.subunit_lateral_positions_m: the FMU needs one position per subunit (" +
                      std::to_string(n) + ") or none, got " + std::to_string(lateral.size()));
   spec.lateral_positions_m = lateral.empty() ? std::vector<double>(n, 0.0) : lateral;
-  spec.vertical_positions_m.assign(n, 0.0);
+  spec.windshield.subunit_vertical_positions_m = windshield->NumberArray("subunit_vertical_positions_m", {});
+  const auto& vertical = spec.windshield.subunit_vertical_positions_m;
+  if (!vertical.empty() && vertical.size() != n)
+    throw InputError("windshield.subunit_vertical_positions_m: one height per subunit (" + std::to_string(n) +
+                     ") or none, got " + std::to_string(vertical.size()));
+  spec.vertical_positions_m = vertical.empty() ? std::vector<double>(n, 0.0) : vertical;
   std::string why;
   if (!spec.windshield.IsValid(ExcitationMode::kLongitudinal, &why)) throw InputError(why);
-  for (std::size_t k = 0; k < n; ++k)
+  for (std::size_t k = 0; k < n; ++k) {
     if (!std::isfinite(spec.lateral_positions_m[k]))
       throw InputError("windshield.subunit_lateral_positions_m[" + std::to_string(k) + "]: must be finite");
+    if (!std::isfinite(spec.vertical_positions_m[k]))
+      throw InputError("windshield.subunit_vertical_positions_m[" + std::to_string(k) + "]: must be finite");
+  }
   return spec;
 }
 

@@ -602,11 +602,21 @@ TEST(FmuSpec, ReadsBackEveryModelValueOfTheResolvedConfig) {
   raw["windshield"]["subunit"] = {{"orifice_diameter_m", 1.2e-3}, {"aux_volume_m3", 6e-3}, {"refill_time_constant_s", 30.0},
                                   {"effective_area_slope_m", 0.01}};
   raw["windshield"]["subunit_lateral_positions_m"] = {-1.2, -0.6, 0.0, 0.6, 1.2};
+  raw["windshield"]["subunit_vertical_positions_m"] = {0.4, 1.1, 1.9, 1.1, 0.4};
   raw["solver"]["rtol"] = 1e-8;
   const ExperimentConfig config = ParseExperiment(raw);
   const fmi::FmuSpec spec = fmi::FmuSpecFromResolvedConfig(config.Resolved());
   EXPECT_EQ(ToJson(spec.windshield.subunit), ToJson(config.windshield.subunit));
   EXPECT_EQ(spec.lateral_positions_m, config.windshield.subunit_lateral_positions_m);
+  EXPECT_EQ(spec.vertical_positions_m, (std::vector<double>{0.4, 1.1, 1.9, 1.1, 0.4}));
+  // The heights are the defaults of the FMU's subunit[k].z parameters.
+  for (const auto& v : fmi::FmuVariables(spec))
+    if (v.role == fmi::Role::kVerticalPosition) EXPECT_EQ(v.start, spec.vertical_positions_m[static_cast<std::size_t>(v.index)]) << v.name;
+  // Without the key every subunit sits at joint height, and a resolved config without heights has no key.
+  raw["windshield"].erase("subunit_vertical_positions_m");
+  const ExperimentConfig flat = ParseExperiment(raw);
+  EXPECT_FALSE(flat.Resolved()["windshield"].contains("subunit_vertical_positions_m"));
+  EXPECT_EQ(fmi::FmuSpecFromResolvedConfig(flat.Resolved()).vertical_positions_m, std::vector<double>(5, 0.0));
   EXPECT_EQ(spec.windshield.ambient.pressure_Pa, config.windshield.ambient.pressure_Pa);
   EXPECT_EQ(spec.rtol, 1e-8);
   nlohmann::json bad = config.Resolved();
@@ -638,6 +648,18 @@ TEST(FmuSpec, SerializedStateRestoresTheSameSteps) {
   EXPECT_EQ(first, second);
   EXPECT_FALSE(b.Deserialize(bytes.data(), bytes.size() - 3, &snapshot));
   EXPECT_NE(b.error().find("truncated"), std::string::npos) << b.error();
+}
+
+TEST(FmuExport, SubunitHeightsNeedOnePerSubunit) {
+  testing::TempDir dir;
+  nlohmann::json config = WindshieldConfig();
+  config["windshield"]["subunit_vertical_positions_m"] = {0.5, 1.0};
+  const fs::path file = dir.WriteJson("bad_heights.json", config);
+  const fs::path fmu = dir.path() / "bad_heights.fmu";
+  const CliResult r = RunCli({"export-fmu", "--config", file.string(), "--out", fmu.string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("windshield.subunit_vertical_positions_m: one height per subunit (5) or none, got 2"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(fmu));
 }
 
 TEST(FmuExport, ConfigErrorsNameTheKeyAndWriteNothing) {

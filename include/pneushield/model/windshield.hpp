@@ -17,6 +17,9 @@ std::string ToString(ExcitationMode mode);
 struct WindshieldParams {
   int subunit_count = 1;
   std::vector<double> subunit_lateral_positions_m;  // yaw mode: one per subunit
+  // Heights z_i on the car-end face above the joint reference point, one per subunit or none (all at
+  // joint height): the FMU's pitch lever arms (subunit[k].z); the other commands do not use them.
+  std::vector<double> subunit_vertical_positions_m;
   SubunitParams subunit;
   Ambient ambient;
   bool IsValid(ExcitationMode mode, std::string* why) const;
