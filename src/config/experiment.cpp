@@ -139,7 +139,7 @@ const KeyTable<ExcitationConfig>& ExcitationKeys() {
   static const KeyTable<S> table(
       "excitation",
       {EnumKey("mode", &S::mode, {ExcitationMode::kLongitudinal, ExcitationMode::kYaw}, "mode",
-               "longitudinal: force against stroke x; yaw: moment against angle psi, subunit i sees psi y_i"),
+               "longitudinal: force against stroke x; yaw: moment against angle psi, subunit i sees psi y_i (the FMU's dyaw is -psi: README \"Yaw sign\")"),
        NumberArrayKey("frequencies_Hz", &S::frequencies_Hz, "Hz", Positive(),
                       "at least one for simulate and characterize"),
        NumberArrayKey("amplitudes_m", &S::amplitudes, "m", Positive(), "longitudinal mode: stroke amplitudes")
@@ -174,6 +174,11 @@ const KeyTable<WindshieldParams>& WindshieldKeys() {
        NumberArrayKey("subunit_lateral_positions_m", &S::subunit_lateral_positions_m, "m", AnyValue(),
                       "lateral lever arm y_i of each subunit (yaw mode)")
            .Allowed("yaw mode: one finite value per subunit, not all zero"),
+       NumberArrayKey("subunit_vertical_positions_m", &S::subunit_vertical_positions_m, "m", AnyValue(),
+                      "heights z_i on the car-end face above the joint reference point (> 0 up; none: all at joint "
+                      "height): the defaults of the FMU's subunit[k].z (pitch lever arms), ignored by the other "
+                      "commands; in config.resolved.json only when given")
+           .Allowed("none, or one finite value per subunit"),
        CustomKey<S>("subunit", "–", "–", "see `windshield.subunit`", "the parameters every subunit shares"),
        CustomKey<S>("ambient", "–", "–", "see `windshield.ambient`", "the air around the windshield")});
   return table;
@@ -309,6 +314,8 @@ nlohmann::json ExperimentConfig::Resolved() const {
   if (!description.empty()) j["description"] = description;
   j["model"] = ToString(model);
   j["windshield"] = WindshieldKeys().ToJson(windshield);
+  // Only when given: resolved configs without heights stay as they were.
+  if (windshield.subunit_vertical_positions_m.empty()) j["windshield"].erase("subunit_vertical_positions_m");
   j["windshield"]["subunit"] = ToJson(windshield.subunit);
   j["windshield"]["ambient"] = ToJson(windshield.ambient);
   j["damper"] = ToJson(damper);

@@ -114,14 +114,14 @@ void Subunit::UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup
   *dq_ddown = scale * dpsi;
 }
 
+double Subunit::UpstreamFlowValue(double p_up, double p_down) const {
+  // The flow of UpstreamFlow, the same operations, without the slope (the right-hand side's hot path).
+  const double beta = 1.0 - 0.5 * temperature_exponent_;
+  return flow_prefactor_ * std::pow(p_up, beta) * flow_function_.Value(p_down / p_up);
+}
+
 double Subunit::OrificeMassFlow(double pa, double pb) const {
-  double q, d1, d2;
-  if (pa >= pb) {
-    UpstreamFlow(pa, pb, &q, &d1, &d2);
-    return q;
-  }
-  UpstreamFlow(pb, pa, &q, &d1, &d2);
-  return -q;
+  return pa >= pb ? UpstreamFlowValue(pa, pb) : -UpstreamFlowValue(pb, pa);
 }
 
 void Subunit::OrificeMassFlowDerivatives(double pa, double pb, double* dq_dpa, double* dq_dpb) const {
@@ -171,9 +171,18 @@ bool Subunit::StateJacobian(double x, double x_dot, const double* state, double*
   if (!(pa > 0.0) || !(pb > 0.0) || !(va > 0.0)) return false;
   const double ta = Temperature(pa);
   const double tb = Temperature(pb);
-  const double q = OrificeMassFlow(pa, pb);
-  double dq_dpa, dq_dpb;
-  OrificeMassFlowDerivatives(pa, pb, &dq_dpa, &dq_dpb);
+  // The flow and its slopes from one evaluation (the values of OrificeMassFlow and its derivatives).
+  double q, dq_dpa, dq_dpb, dq_dup, dq_ddown;
+  if (pa >= pb) {
+    UpstreamFlow(pa, pb, &q, &dq_dup, &dq_ddown);
+    dq_dpa = dq_dup;
+    dq_dpb = dq_ddown;
+  } else {
+    UpstreamFlow(pb, pa, &q, &dq_dup, &dq_ddown);
+    q = -q;
+    dq_dpa = -dq_ddown;
+    dq_dpb = -dq_dup;
+  }
   const double e = temperature_exponent_;
   const double q_supply = refill_conductance_ * (p0_ - pa);
   jac[0] = n_ / va *
