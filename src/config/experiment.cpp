@@ -130,7 +130,9 @@ const KeyTable<SolverOptions>& SolverKeys() {
        IntegerKey("samples_per_period", &S::samples_per_period,
                   Satisfies([](double n) { return n >= 16 && std::fmod(n, 4.0) == 0.0; },
                             "must be a multiple of 4 and >= 16"),
-                  "uniform loop samples for metrics and loop CSVs")});
+                  "uniform loop samples for metrics and loop CSVs"),
+       EnumKey("integrator", &S::integrator, {LoopIntegratorKind::kExplicit, LoopIntegratorKind::kBdf}, "integrator",
+               "explicit: Dormand-Prince 5(4), handing a stiff orbit to CVODES BDF; bdf: CVODES BDF throughout")});
   return table;
 }
 

@@ -34,6 +34,7 @@ struct IntegrationResult {
   bool ok = true;
   std::string message;  // names the SUNDIALS call and its flag when !ok
   long steps = 0;
+  bool stiff = false;   // ExplicitRkIntegrator only: the orbit is stiff and was not finished
 };
 
 // Observer at each requested sample time: state (n) and, with sensitivities, the n x Ns matrix

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "cvode_integrator_impl.hpp"
+#include "loop_integrator_impl.hpp"
 #include "shooting_impl.hpp"
 #include "pneushield/core/enum_names.hpp"
 #include "pneushield/core/error.hpp"
@@ -15,6 +15,8 @@ namespace pneushield {
 namespace {
 
 constexpr EnumName<PssMethod> kMethodNames[] = {{PssMethod::kShooting, "shooting"}, {PssMethod::kCycling, "cycling"}};
+constexpr EnumName<LoopIntegratorKind> kIntegratorNames[] = {{LoopIntegratorKind::kExplicit, "explicit"},
+                                                             {LoopIntegratorKind::kBdf, "bdf"}};
 
 // A period normally takes a few hundred BDF steps; far more means the orbit is leaving the model's
 // domain, and the work is stopped rather than left to crawl.
@@ -55,7 +57,7 @@ class PeriodIntegrator {
         n_(element.StateSize()),
         ns_(sensitivity_count),
         period_(stroke.Period()),
-        integrator_(element, Settings(options), sensitivity_count) {
+        integrator_(element, Settings(options), sensitivity_count, options.integrator == LoopIntegratorKind::kExplicit) {
     if (frequency_column >= 0) integrator_.SetFrequencySource(frequency_column);
     const int m = options.samples_per_period;
     sample_times_.resize(static_cast<std::size_t>(m));
@@ -105,7 +107,7 @@ class PeriodIntegrator {
   int ns_;
   double period_;
   std::vector<double> sample_times_;
-  sim_internal::CvodeIntegrator integrator_;
+  sim_internal::LoopIntegrator integrator_;
 };
 
 double Scale(double swing, const ForceElement& element, const SolverOptions& options) {
@@ -189,6 +191,12 @@ void SolveByCycling(const ForceElement& element, const Stroke& stroke, const Sol
 PssMethod PssMethodFromString(const std::string& name) { return EnumFromString(kMethodNames, name, "method"); }
 
 std::string ToString(PssMethod method) { return EnumToString(kMethodNames, method); }
+
+LoopIntegratorKind LoopIntegratorKindFromString(const std::string& name) {
+  return EnumFromString(kIntegratorNames, name, "integrator");
+}
+
+std::string ToString(LoopIntegratorKind kind) { return EnumToString(kIntegratorNames, kind); }
 
 std::string ToString(SolveStatus status) {
   switch (status) {

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cvode_integrator_impl.hpp"
+#include "loop_integrator_impl.hpp"
 #include "shooting_impl.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/sim/parameter_sensitivity.hpp"
@@ -14,13 +14,14 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 
-sim_internal::IntegratorSettings Settings(const SolverOptions& options, int parameter_count, long max_steps) {
+sim_internal::IntegratorSettings Settings(const SolverOptions& options, long max_steps) {
   sim_internal::IntegratorSettings settings{options.rtol, options.atol_Pa, max_steps};
-  // The sensitivities ride on the state's steps (no error control of their own): they are checked
+  // BDF: the sensitivities ride on the state's steps (no error control of their own); they are checked
   // against differences of whole solves in the tests, and the Newton/Gauss-Newton steps they feed
-  // tolerate errors far larger than what this leaves.
-  (void)parameter_count;
-  settings.sensitivity_error_control = false;
+  // tolerate errors far larger than what this leaves. Explicit steps sized for the state alone leave
+  // the sensitivities 2.6e-5 off where the flow function's slope jumps (the laminar band's edge), so
+  // there they take part in the error test, with the state's tolerances.
+  settings.sensitivity_error_control = options.integrator == LoopIntegratorKind::kExplicit;
   return settings;
 }
 
@@ -40,7 +41,7 @@ class SensitivityShooter {
         period_(stroke.Period()),
         x0_(stroke.Position(0.0)),
         selection_(sim_internal::ShootingSelection(element)),
-        integrator_(element, Settings(options, np_, max_steps), ns_) {
+        integrator_(element, Settings(options, max_steps), ns_, options.integrator == LoopIntegratorKind::kExplicit) {
     if (np_ > 0) integrator_.SetParameterSources(m_, parameters_, scales_);
     const int samples = options.samples_per_period;
     times_.resize(static_cast<std::size_t>(samples));
@@ -206,7 +207,7 @@ class SensitivityShooter {
   std::vector<double> scales_;
   double period_, x0_;
   MatrixXd selection_;
-  sim_internal::CvodeIntegrator integrator_;
+  sim_internal::LoopIntegrator integrator_;
   std::vector<double> times_;
   int parameter_columns_ = 0;
   double scale_floor_ = 0.0;

@@ -141,7 +141,8 @@ TEST(KeyTable, EveryRefusedValueIsRefusedByItsDeclaredRule) {
       if (s.path == probe.path) doc = &s;
     ASSERT_NE(doc, nullptr) << probe.path;
     for (const KeyDoc& key : doc->keys) {
-      if (key.name == "law" || key.name == "method" || key.name == "force_velocity_table") continue;
+      if (key.name == "law" || key.name == "method" || key.name == "integrator" || key.name == "force_velocity_table")
+        continue;  // enums and tables: their own tests
       for (double v : values) {
         std::string message;
         try {

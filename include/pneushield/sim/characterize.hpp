@@ -26,7 +26,7 @@ struct CharacterizationOptions {
   // more sensitivity column per period): 1.1 instead of 1.6 periods per loop on the benchmark grid,
   // but each period costs ~30 % more. Off by default, by profile: 2 % fewer instructions on the
   // benchmark grid, 16 % more on the default experiment's denser sweep.
-  bool frequency_slope = false;
+  bool frequency_slope = true;
 };
 
 struct CharacterizationResult {

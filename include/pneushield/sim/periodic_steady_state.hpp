@@ -13,6 +13,11 @@ enum class PssMethod { kShooting, kCycling };
 PssMethod PssMethodFromString(const std::string& name);  // "shooting", "cycling"
 std::string ToString(PssMethod method);
 
+// explicit: Dormand-Prince 5(4) while the orbit is not stiff, CVODES BDF once it is; bdf: CVODES throughout.
+enum class LoopIntegratorKind { kExplicit, kBdf };
+LoopIntegratorKind LoopIntegratorKindFromString(const std::string& name);  // "explicit", "bdf"
+std::string ToString(LoopIntegratorKind kind);
+
 // Defaults from the accuracy study tests/sim/default_tolerance_test.cpp: every metric within 1e-5
 // (relative) of a tightly converged run. rtol 1e-9, pss_tolerance 1e-9 and 2048 samples give the
 // earlier, tighter accuracy (README, solver).
@@ -23,6 +28,7 @@ struct SolverOptions {
   int max_periods = 400;          // periods integrated per loop before giving up
   PssMethod method = PssMethod::kShooting;
   int samples_per_period = 256;   // uniform loop samples used for metrics and loop CSVs
+  LoopIntegratorKind integrator = LoopIntegratorKind::kExplicit;
   // Not a config key: shooting also returns d z/d ln(f) of the orbit (one more sensitivity column),
   // for the frequency predictor of a sweep (Characterize sets it with CharacterizationOptions::frequency_slope).
   bool frequency_slope = false;
