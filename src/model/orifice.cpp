@@ -1,5 +1,6 @@
 #include "pneushield/model/orifice.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pneushield/core/error.hpp"
@@ -36,6 +37,26 @@ double OrificeFlowFunction::Slope(double r) const {
   const double dg = 2.0 * k_ / (k_ - 1.0) *
                     ((2.0 / k_) * std::pow(r, 2.0 / k_ - 1.0) - ((k_ + 1.0) / k_) * std::pow(r, 1.0 / k_));
   return dg / (2.0 * psi);
+}
+
+void OrificeFlowFunction::ValueAndSlope(double r, double* value, double* slope) const {
+  if (r <= critical_ratio_) {
+    *value = psi_critical_;
+    *slope = 0.0;
+    return;
+  }
+  if (r >= laminar_ratio_) {
+    *value = psi_laminar_ * (1.0 - r) / (1.0 - laminar_ratio_);
+    *slope = -psi_laminar_ / (1.0 - laminar_ratio_);
+    return;
+  }
+  // r^(2/k) = a^2 and r^((k+1)/k) = r a with a = r^(1/k).
+  const double a = std::pow(r, 1.0 / k_);
+  const double g = 2.0 * k_ / (k_ - 1.0) * (a * a - r * a);
+  const double psi = std::sqrt(std::max(g, 0.0));
+  const double dg = 2.0 * k_ / (k_ - 1.0) * ((2.0 / k_) * a * a / r - ((k_ + 1.0) / k_) * a);
+  *value = psi;
+  *slope = dg / (2.0 * psi);
 }
 
 }  // namespace pneushield

@@ -84,6 +84,7 @@ Subunit::Subunit(const SubunitParams& params, const Ambient& ambient, const GasP
   const double area = M_PI * 0.25 * params.orifice_diameter_m * params.orifice_diameter_m;
   const double cd_area = params.orifice_open ? params.discharge_coefficient * area : 0.0;
   flow_prefactor_ = cd_area * std::pow(p0_, 0.5 * temperature_exponent_) / std::sqrt(r_ * t0_);
+  flow_scale_ = cd_area / std::sqrt(r_ * t0_);
   if (params.refill_time_constant_s > 0.0) {
     // tau_s = Rs*(Ca + Cb), Ci = Vi/(n*R*T0)
     const double capacitance = (va0_ + vb_) / (n_ * r_ * t0_);
@@ -188,6 +189,51 @@ bool Subunit::StateJacobian(double x, double x_dot, const double* state, double*
   jac[0] = n_ / va *
            (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) +
             EffectiveArea(x) * x_dot);
+  jac[1] = n_ / va * (-r_ * ta * dq_dpb);
+  jac[2] = n_ / vb_ * r_ * tb * dq_dpa;
+  jac[3] = n_ / vb_ * r_ * ((e * tb / pb) * q + tb * dq_dpb);
+  return true;
+}
+
+bool Subunit::DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot,
+                                     double* jac, double* state_dot_at_rest) const {
+  // Three powers per call: the two polytropic temperatures and r^(1/k) of the flow function; the
+  // upstream Pu^(1 - e/2) follows from the upstream temperature.
+  const double pa = p0_ + state[0];
+  const double pb = p0_ + state[1];
+  const double va = MainVolume(x);
+  if (!(pa > 0.0) || !(pb > 0.0) || !(va > kMinimumVolumeFraction * va0_)) return false;
+  const double e = temperature_exponent_;
+  const double ta_rel = std::pow(pa / p0_, e);
+  const double tb_rel = std::pow(pb / p0_, e);
+  const double ta = t0_ * ta_rel;
+  const double tb = t0_ * tb_rel;
+  const bool forward = pa >= pb;
+  const double p_up = forward ? pa : pb;
+  const double ratio = (forward ? pb : pa) / p_up;
+  double psi, dpsi;
+  flow_function_.ValueAndSlope(ratio, &psi, &dpsi);
+  const double flow_per_psi = flow_scale_ * p_up / std::sqrt(forward ? ta_rel : tb_rel);
+  const double q_up = flow_per_psi * psi;
+  const double q = forward ? q_up : -q_up;
+  const double q_supply = refill_conductance_ * (p0_ - pa);
+  const double ae = EffectiveArea(x);
+  const double rest0 = n_ / va * (r_ * ta * (q_supply - q));
+  state_dot[0] = rest0 + n_ / va * (pa * ae * x_dot);
+  state_dot[1] = n_ / vb_ * (r_ * tb * q);
+  if (!std::isfinite(state_dot[0]) || !std::isfinite(state_dot[1])) return false;
+  if (state_dot_at_rest) {
+    state_dot_at_rest[0] = rest0;
+    state_dot_at_rest[1] = state_dot[1];
+  }
+  if (!jac) return true;
+  const double beta = 1.0 - 0.5 * e;
+  const double scale = flow_per_psi / p_up;
+  const double dq_dup = scale * (beta * psi - ratio * dpsi);
+  const double dq_ddown = scale * dpsi;
+  const double dq_dpa = forward ? dq_dup : -dq_ddown;
+  const double dq_dpb = forward ? dq_ddown : -dq_dup;
+  jac[0] = n_ / va * (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) + ae * x_dot);
   jac[1] = n_ / va * (-r_ * ta * dq_dpb);
   jac[2] = n_ / vb_ * r_ * tb * dq_dpa;
   jac[3] = n_ / vb_ * r_ * ((e * tb / pb) * q + tb * dq_dpb);
@@ -416,6 +462,13 @@ void ForceElement::ForceStateGradient(double x, const double* state, double* gra
     probe[static_cast<std::size_t>(i)] = state[i];
     gradient[i] = (up - down) / (2.0 * h);
   }
+}
+
+bool ForceElement::DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot,
+                                          double* jacobian, double* state_dot_at_rest) const {
+  if (!Derivatives(x, x_dot, state, state_dot)) return false;
+  if (jacobian && !StateJacobian(x, x_dot, state, jacobian)) return false;
+  return !state_dot_at_rest || Derivatives(x, 0.0, state, state_dot_at_rest);
 }
 
 void ForceElement::ChamberPressures(const double*, double* pa, double* pb) const {

@@ -19,6 +19,11 @@ double SinusoidalStroke::Position(double t) const { return amplitude_ * std::sin
 double SinusoidalStroke::Velocity(double t) const {
   return amplitude_ * omega_ * std::cos(omega_ * t + phase_rad_);
 }
+void SinusoidalStroke::Motion(double t, double* x, double* x_dot) const {
+  const double phase = omega_ * t + phase_rad_;
+  *x = amplitude_ * std::sin(phase);
+  *x_dot = amplitude_ * omega_ * std::cos(phase);
+}
 std::unique_ptr<Stroke> SinusoidalStroke::Scaled(double factor) const {
   return std::make_unique<SinusoidalStroke>(amplitude_ * factor, frequency_Hz_, phase_rad_);
 }

@@ -75,11 +75,11 @@ void ExplicitRkIntegrator::SetFrequencySource(int column) {
 }
 
 bool ExplicitRkIntegrator::Rhs(const Stroke& stroke, double t, const double* u, double* u_dot) {
-  const double x = stroke.Position(t);
-  const double x_dot = stroke.Velocity(t);
-  if (!element_.Derivatives(x, x_dot, u, u_dot)) return false;
+  double x, x_dot;
+  stroke.Motion(t, &x, &x_dot);
+  double* rest = frequency_column_ >= 0 ? frequency_source_.data() : nullptr;
+  if (!element_.DerivativesAndJacobian(x, x_dot, u, u_dot, ns_ > 0 ? jacobian_.data() : nullptr, rest)) return false;
   if (ns_ == 0) return true;
-  if (!element_.StateJacobian(x, x_dot, u, jacobian_.data())) return false;
   const int n = n_;
   for (int k = 0; k < ns_; ++k) {
     const double* s = u + n * (1 + k);
@@ -90,11 +90,10 @@ bool ExplicitRkIntegrator::Rhs(const Stroke& stroke, double t, const double* u, 
       s_dot[i] = sum;
     }
   }
-  if (frequency_column_ >= 0) {
-    if (!element_.Derivatives(x, 0.0, u, frequency_source_.data())) return false;
+  if (rest) {
     const double omega = 2.0 * M_PI / stroke.Period();
     double* s_dot = u_dot + n * (1 + frequency_column_);
-    for (int i = 0; i < n; ++i) s_dot[i] -= frequency_source_[static_cast<std::size_t>(i)] / omega;
+    for (int i = 0; i < n; ++i) s_dot[i] -= rest[i] / omega;
   }
   if (!parameter_indices_.empty()) {
     if (!element_.DerivativesParameterJacobian(x, x_dot, u, parameter_jacobian_.data())) return false;

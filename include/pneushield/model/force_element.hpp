@@ -22,6 +22,11 @@ class ForceElement {
   // Row-major StateSize() x StateSize() Jacobian d(state_dot)/d(state).
   virtual bool StateJacobian(double x, double x_dot, const double* state, double* jacobian) const = 0;
   virtual double Force(double x, const double* state) const = 0;
+  // Derivatives, StateJacobian (when jacobian is not null) and the derivatives at rest, x_dot = 0
+  // (when state_dot_at_rest is not null), from one evaluation of the model: equal to the separate
+  // calls up to rounding. The default makes the separate calls.
+  virtual bool DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot,
+                                      double* jacobian, double* state_dot_at_rest) const;
   // Absolute tolerance per state component for an integrator asked for atol_Pa on pressures.
   virtual std::vector<double> AbsoluteTolerances(double atol_Pa) const = 0;
 

@@ -18,6 +18,9 @@ class OrificeFlowFunction {
   double Value(double pressure_ratio) const;
   // dPsi/dr, zero in the choked range.
   double Slope(double pressure_ratio) const;
+  // Value and Slope together from one power of r (the explicit loop integrator's hot path); equal to
+  // them up to rounding.
+  void ValueAndSlope(double pressure_ratio, double* value, double* slope) const;
 
  private:
   double SubsonicValue(double r) const;

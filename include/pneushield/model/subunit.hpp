@@ -62,6 +62,8 @@ class Subunit final : public ForceElement {
   std::vector<std::string> StateNames() const override;
   void EquilibriumState(double x0, double* state) const override;
   bool Derivatives(double x, double x_dot, const double* state, double* state_dot) const override;
+  bool DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot, double* jacobian,
+                              double* state_dot_at_rest) const override;
   bool StateJacobian(double x, double x_dot, const double* state, double* jacobian) const override;
   double Force(double x, const double* state) const override;
   std::vector<double> AbsoluteTolerances(double atol_Pa) const override;
@@ -94,6 +96,7 @@ class Subunit final : public ForceElement {
   double p0_, va0_, vb_, ae0_, slope_, n_, r_, t0_;
   double temperature_exponent_;  // (n - 1)/n
   double flow_prefactor_;        // Cd*A*P0^(e/2)/sqrt(R*T0): q = prefactor * Pu^(1 - e/2) * Psi(r)
+  double flow_scale_;            // Cd*A/sqrt(R*T0): q = scale * Pu/sqrt(Tu/T0) * Psi(r), the same flow
   double refill_conductance_;
   double charged_mass_;
 };

@@ -12,6 +12,11 @@ class Stroke {
   virtual ~Stroke() = default;
   virtual double Position(double t) const = 0;
   virtual double Velocity(double t) const = 0;
+  // Position and Velocity together (a sinusoid shares one sine-cosine evaluation).
+  virtual void Motion(double t, double* x, double* x_dot) const {
+    *x = Position(t);
+    *x_dot = Velocity(t);
+  }
   // Period in s; 0 when the stroke is not periodic.
   virtual double Period() const = 0;
   // True when x(t + T/2) = -x(t): a subunit driven by -x then follows the same orbit half a period later.
@@ -26,6 +31,7 @@ class SinusoidalStroke final : public Stroke {
   SinusoidalStroke(double amplitude, double frequency_Hz, double phase_rad = 0.0);
   double Position(double t) const override;
   double Velocity(double t) const override;
+  void Motion(double t, double* x, double* x_dot) const override;
   double Period() const override { return 1.0 / frequency_Hz_; }
   bool HalfWaveSymmetric() const override { return true; }
   std::unique_ptr<Stroke> Scaled(double factor) const override;
