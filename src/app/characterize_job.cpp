@@ -110,10 +110,11 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
                "Dynamic characteristics: " + device.Description());
 
   nlohmann::json failures = nlohmann::json::array();
-  int max_periods = 0;
+  int max_periods = 0, stiff_loops = 0;
   double k_min = INFINITY, k_max = -INFINITY, c_max = -INFINITY, r_min = 1.0;
   for (const auto& c : r.conditions) {
     max_periods = std::max(max_periods, c.response.periods_integrated);
+    if (c.response.stiff) ++stiff_loops;
     if (!c.response.ok()) {
       failures.push_back({{"frequency_Hz", c.frequency_Hz}, {"amplitude", c.amplitude},
                           {"status", ToString(c.response.status)}, {"message", c.response.message}});
@@ -130,6 +131,7 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
                  {"converged", r.conditions.size() - static_cast<std::size_t>(r.failures)},
                  {"failures", failures},
                  {"periods_integrated", {{"total", r.periods_integrated}, {"mean_per_loop", r.mean_periods_per_loop()}, {"max_per_loop", max_periods}}},
+                 {"stiff_loops", stiff_loops},
                  {"wall_time_s", wall_s},
                  {"ranges", {{"k_storage_min", k_min}, {"k_storage_max", k_max}, {"c_eq_max", c_max}, {"min_pressure_ratio", r_min}}}};
   return one;

@@ -35,6 +35,7 @@ struct IntegrationResult {
   std::string message;  // names the SUNDIALS call and its flag when !ok
   long steps = 0;
   bool stiff = false;   // ExplicitRkIntegrator only: the orbit is stiff and was not finished
+  bool handed_to_bdf = false;  // LoopIntegrator: integrated by BDF after the explicit steps found it stiff
 };
 
 // Observer at each requested sample time: state (n) and, with sensitivities, the n x Ns matrix

@@ -89,6 +89,7 @@ LoopResponse Device::Respond(const Stroke& stroke, const SolverOptions& options,
   auto absorb = [&](const PeriodicResponse& r) {
     out.periods_integrated += r.periods_integrated;
     out.min_pressure_ratio = std::min(out.min_pressure_ratio, r.min_pressure_ratio);
+    out.stiff = out.stiff || r.stiff;
     out.warm_start.push_back(r.shooting_state);
     out.warm_slope.push_back(r.shooting_slope);
     if (!r.ok() && out.ok()) {

@@ -14,7 +14,7 @@ class LoopIntegrator {
  public:
   LoopIntegrator(const ForceElement& element, const IntegratorSettings& settings, int sensitivity_count,
                  bool explicit_first)
-      : element_(element), settings_(settings), sensitivity_count_(sensitivity_count) {
+      : element_(element), settings_(settings), sensitivity_count_(sensitivity_count), explicit_first_(explicit_first) {
     if (explicit_first) explicit_ = std::make_unique<ExplicitRkIntegrator>(element, settings, sensitivity_count);
   }
 
@@ -43,6 +43,7 @@ class LoopIntegrator {
     }
     IntegrationResult result = Bdf().Integrate(stroke, t0, t1, state0, sens0, sample_times, observer, state1, sens1);
     result.steps += explicit_steps;
+    result.handed_to_bdf = explicit_first_;
     return result;
   }
 
@@ -59,6 +60,7 @@ class LoopIntegrator {
   const ForceElement& element_;
   IntegratorSettings settings_;
   int sensitivity_count_;
+  bool explicit_first_;
   int first_parameter_column_ = 0;
   std::vector<int> parameter_indices_;
   std::vector<double> parameter_scales_;

@@ -153,6 +153,7 @@ void SolveByCycling(const ForceElement& element, const Stroke& stroke, const Sol
     }
     PeriodRun run = integrator.Run(state.data(), nullptr);
     ++out->periods_integrated;
+    out->stiff = out->stiff || run.integration.handed_to_bdf;
     out->integrator_steps += run.integration.steps;
     if (!run.integration.ok) {
       out->status = SolveStatus::kIntegrationFailed;
@@ -274,6 +275,7 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
     const bool sample = out.newton_iterations > 0 || !warm_start || options.pss_tolerance >= 1e-7;
     PeriodRun run = integrator.Run(state.data(), sens0.data(), sample);
     ++out.periods_integrated;
+    out.stiff = out.stiff || run.integration.handed_to_bdf;
     ++out.newton_iterations;
     out.integrator_steps += run.integration.steps;
     if (!run.integration.ok) {

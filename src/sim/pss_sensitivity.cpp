@@ -90,6 +90,7 @@ class SensitivityShooter {
       ++r.periods_integrated;
       ++r.newton_iterations;
       r.integrator_steps += run.steps;
+      r.stiff = r.stiff || run.handed_to_bdf;
       if (!run.ok) {
         r.message = run.message;
         if (!Backtrack(z, z_previous)) return false;

@@ -162,6 +162,8 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"rtol", R"({"solver": {"rtol": 0}})", "solver.rtol = 0: must be in (0, 0.01)"},
         RuleCase{"method", R"({"solver": {"method": "newton"}})",
                  "solver.method = \"newton\": unknown method (valid: shooting, cycling)"},
+        RuleCase{"integrator", R"({"solver": {"integrator": "rk4"}})",
+                 "solver.integrator = \"rk4\": unknown integrator (valid: explicit, bdf)"},
         RuleCase{"samples", R"({"solver": {"samples_per_period": 30}})",
                  "solver.samples_per_period = 30: must be a multiple of 4 and >= 16"},
         RuleCase{"unknown_kind", R"({"kind": "optimise"})",

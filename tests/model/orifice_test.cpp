@@ -85,5 +85,19 @@ TEST(SubunitOrifice, FlowDerivativesMatchFiniteDifferences) {
   }
 }
 
+TEST(OrificeFlowFunction, ValueAndSlopeTogetherEqualTheSeparateCalls) {
+  // One power of r instead of four: the same numbers up to rounding, in every regime (near r = 1 the
+  // difference of powers in Psi^2 cancels, which lifts rounding to ~1e-13 of the slope).
+  constexpr double kRounding = 1e-12;
+  const OrificeFlowFunction psi(kK, 0.999);
+  for (int i = 0; i <= 2000; ++i) {
+    const double r = i / 2000.0;
+    double value, slope;
+    psi.ValueAndSlope(r, &value, &slope);
+    EXPECT_NEAR(value, psi.Value(r), kRounding * psi.choked_value()) << r;
+    EXPECT_NEAR(slope, psi.Slope(r), kRounding * std::max(1.0, std::abs(psi.Slope(r)))) << r;
+  }
+}
+
 }  // namespace
 }  // namespace pneushield

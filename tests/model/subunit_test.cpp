@@ -48,6 +48,47 @@ TEST(Subunit, JacobianMatchesCentralDifferences) {
   }
 }
 
+TEST(Subunit, FusedEvaluationEqualsTheSeparateCalls) {
+  // DerivativesAndJacobian (the explicit loop integrator's one call per stage) against Derivatives,
+  // StateJacobian and Derivatives at rest, over choked, subsonic and laminar flow in both directions.
+  constexpr double kRounding = 1e-12;  // relative to the row's scale
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> dp(-4e5, 4e5), dx(-3e-3, 3e-3), dv(-0.05, 0.05);
+  for (const SubunitParams& params : {SubunitParams{}, WithSlopeAndRefill()}) {
+    const Subunit s(params, Ambient{});
+    int choked = 0, laminar = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const double x = dx(rng), v = dv(rng);
+      double y[2] = {dp(rng), dp(rng)};
+      if (trial % 4 == 0) y[1] = y[0] + 100.0 * (trial % 3 - 1);  // inside the laminar band
+      const double ratio = s.ThrottlePressureRatio(y);
+      choked += ratio < 0.528;
+      laminar += ratio >= params.laminar_pressure_ratio;
+      double f[2], jac[4], rest[2], f_fused[2], jac_fused[4], rest_fused[2];
+      ASSERT_TRUE(s.Derivatives(x, v, y, f));
+      ASSERT_TRUE(s.StateJacobian(x, v, y, jac));
+      ASSERT_TRUE(s.Derivatives(x, 0.0, y, rest));
+      ASSERT_TRUE(s.DerivativesAndJacobian(x, v, y, f_fused, jac_fused, rest_fused));
+      for (int i = 0; i < 2; ++i) {
+        const double f_scale = std::abs(f[i]) + std::abs(rest[i]) + 1.0;
+        EXPECT_NEAR(f_fused[i], f[i], kRounding * f_scale) << "trial " << trial;
+        EXPECT_NEAR(rest_fused[i], rest[i], kRounding * f_scale) << "trial " << trial;
+        const double j_scale = std::abs(jac[i * 2]) + std::abs(jac[i * 2 + 1]);
+        for (int j = 0; j < 2; ++j) EXPECT_NEAR(jac_fused[i * 2 + j], jac[i * 2 + j], kRounding * j_scale) << "trial " << trial;
+      }
+      ASSERT_TRUE(s.DerivativesAndJacobian(x, v, y, f_fused, nullptr, nullptr));  // outputs are optional
+      EXPECT_NEAR(f_fused[0], f[0], kRounding * (std::abs(f[0]) + 1.0));
+    }
+    EXPECT_GT(choked, 10);
+    EXPECT_GT(laminar, 10);
+  }
+  // Outside the domain both refuse.
+  const Subunit s(SubunitParams{}, Ambient{});
+  double y[2] = {-7e5, 0.0}, f[2], jac[4];
+  EXPECT_FALSE(s.Derivatives(0.0, 0.0, y, f));
+  EXPECT_FALSE(s.DerivativesAndJacobian(0.0, 0.0, y, f, jac, nullptr));
+}
+
 TEST(Subunit, SealedMassRateIsZero) {
   // d(ma + mb)/dt = 0 exactly for the sealed pair: check with the chain rule on the RHS.
   const Subunit s(SubunitParams{}, Ambient{});

@@ -25,6 +25,7 @@ struct LoopResponse {
   std::vector<double> pressure_a_Pa, pressure_b_Pa;  // reference subunit (outermost, +y); NaN for the damper
   double min_pressure_ratio = 1.0;    // over every integrated subunit
   double max_pressure_swing_Pa = 0.0; // largest |Pa - Pb| over the loop
+  bool stiff = false;                 // some orbit was found stiff and integrated by BDF (PeriodicResponse::stiff)
   bool has_metrics = false;           // sinusoidal strokes only
   LoopMetrics metrics;
   WarmStart warm_start;

@@ -54,6 +54,7 @@ struct PeriodicResponse {
   std::vector<double> shooting_state;  // z at t = 0 of the converged orbit (warm start for a neighbour)
   std::vector<double> shooting_slope;  // d shooting_state/d ln(f) with options.frequency_slope (else empty)
   double min_pressure_ratio = 1.0;     // lowest downstream/upstream pressure ratio over the loop
+  bool stiff = false;  // solver.integrator explicit: the orbit was found stiff and integrated by BDF
   bool ok() const { return status == SolveStatus::kConverged; }
 };
 
