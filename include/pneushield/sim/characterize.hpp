@@ -23,9 +23,9 @@ struct CharacterizationOptions {
   int threads = 1;
   bool keep_loops = false;  // otherwise loop samples are dropped after the metrics are taken
   // Predict each orbit from the previous orbits and their slopes d z/d ln(f) (cubic Hermite; one
-  // more sensitivity column per period): 1.1 instead of 1.6 periods per loop on the benchmark grid,
-  // but each period costs ~30 % more. Off by default, by profile: 2 % fewer instructions on the
-  // benchmark grid, 16 % more on the default experiment's denser sweep.
+  // more sensitivity column per period): 1.1 instead of 1.6 periods per loop on the benchmark grid.
+  // Cheap with the explicit integrator (a column is two more components of one system); with BDF
+  // each period costs ~30 % more.
   bool frequency_slope = true;
 };
 
