@@ -223,11 +223,10 @@ bool SolverOptions::IsValid(std::string* why) const {
   return true;
 }
 
-PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Stroke& stroke,
-                                          const SolverOptions& options, const std::vector<double>* warm_start) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(why);
-  PNEUSHIELD_CHECK(stroke.Period() > 0.0) << "periodic steady state needs a periodic stroke";
+namespace {
+
+PeriodicResponse SolveFrom(const ForceElement& element, const Stroke& stroke, const SolverOptions& options,
+                           const std::vector<double>* warm_start) {
   const int n = element.StateSize();
   const int m = element.ShootingSize();
   PeriodicResponse out;
@@ -346,6 +345,28 @@ PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Str
                  &out);
   if (out.ok()) out.message = "shooting did not converge; cycling fallback used";
   return out;
+}
+
+}  // namespace
+
+PeriodicResponse SolvePeriodicSteadyState(const ForceElement& element, const Stroke& stroke,
+                                          const SolverOptions& options, const std::vector<double>* warm_start) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  PNEUSHIELD_CHECK(stroke.Period() > 0.0) << "periodic steady state needs a periodic stroke";
+  PeriodicResponse out = SolveFrom(element, stroke, options, warm_start);
+  if (out.ok() || !warm_start || out.periods_integrated >= options.max_periods) return out;
+  // A predicted start far from the orbit (a sweep's large frequency step) can lead Newton and cycling
+  // out of the model's domain; the static state is the safe start.
+  SolverOptions rest = options;
+  rest.max_periods = options.max_periods - out.periods_integrated;
+  PeriodicResponse cold = SolveFrom(element, stroke, rest, nullptr);
+  cold.periods_integrated += out.periods_integrated;
+  cold.newton_iterations += out.newton_iterations;
+  cold.integrator_steps += out.integrator_steps;
+  cold.stiff = cold.stiff || out.stiff;
+  if (cold.ok()) cold.message = "the warm start failed (" + out.message + "); solved from the static state";
+  return cold;
 }
 
 }  // namespace pneushield

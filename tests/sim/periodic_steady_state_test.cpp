@@ -160,12 +160,14 @@ TEST(Convergence, ShootingAndCyclingLandOnTheSameOrbit) {
 
 // The frequency predictor with orbit slopes (cubic Hermite through the two previous orbits and their
 // slopes) lands the first Newton step within the acceptance radius: only the first two loops of a
-// chain need a second period (the floor is 1). The default value-only predictor needs at most 2.
+// chain need a second period (the floor is 1). The value-only predictor needs at most 2.
 TEST(Sweep, WarmStartedSweepNeedsAtMost1Point2PeriodsPerLoopWithSlopes) {
   const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
   std::vector<double> f;
   for (int i = 0; i < 30; ++i) f.push_back(0.25 * std::pow(40.0, i / 29.0));
   CharacterizationOptions options;
+  ASSERT_TRUE(options.frequency_slope);  // the default
+  options.frequency_slope = false;
   const auto plain = Characterize(device, f, {0.5e-3, 1e-3, 2e-3, 3e-3}, options);
   EXPECT_EQ(plain.failures, 0);
   EXPECT_LE(plain.mean_periods_per_loop(), 2.0);
@@ -179,6 +181,24 @@ TEST(Sweep, WarmStartedSweepNeedsAtMost1Point2PeriodsPerLoopWithSlopes) {
   for (std::size_t i = 0; i < r.conditions.size(); ++i)
     EXPECT_NEAR(r.conditions[i].response.metrics.k_storage, plain.conditions[i].response.metrics.k_storage,
                 kStatedAccuracy * plain.conditions[i].response.metrics.k_storage);
+}
+
+// A sweep with a tenfold frequency step: the orbit predicted from 1 Hz leads the 10 Hz loop out of
+// the model's domain (the designed subunit's small bellow), so that loop is solved again from the
+// static state, and lands on the orbit a cold solve finds.
+TEST(Sweep, FailedWarmStartIsSolvedAgainFromTheStaticState) {
+  WindshieldParams params;
+  params.subunit.main_volume_m3 = 0.0003407;
+  params.subunit.aux_volume_m3 = 0.009659;
+  params.subunit.orifice_diameter_m = 0.001049;
+  const Device device(params, ExcitationMode::kLongitudinal);
+  const auto r = Characterize(device, {0.25, 1.0, 10.0}, {1e-3}, CharacterizationOptions{});
+  ASSERT_EQ(r.failures, 0);
+  const LoopResponse& swept = r.conditions[2].response;
+  const LoopResponse cold = Loop(device, 10.0, 1e-3);
+  constexpr double kStatedAccuracy = 1e-5;
+  EXPECT_NEAR(swept.metrics.k_storage, cold.metrics.k_storage, kStatedAccuracy * cold.metrics.k_storage);
+  EXPECT_NEAR(swept.metrics.c_eq, cold.metrics.c_eq, kStatedAccuracy * cold.metrics.c_eq);
 }
 
 TEST(Sweep, ThreadCountDoesNotChangeResults) {
