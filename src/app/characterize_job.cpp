@@ -68,7 +68,7 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
   CharacterizationOptions options;
   options.solver = config.solver;
   options.threads = context.threads;
-  options.keep_loops = true;
+  options.keep_loops = config.output.loops || config.output.plots;  // else dropped as soon as taken
   const auto t0 = std::chrono::steady_clock::now();
   OneResult one;
   one.result = Characterize(device, config.excitation.frequencies_Hz, config.excitation.amplitudes, options,

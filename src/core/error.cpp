@@ -1,5 +1,7 @@
 #include "pneushield/core/error.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,8 +11,14 @@ namespace pneushield {
 std::string FormatNumber(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  // The shortest %g form that reads back as the same double. No form with fewer significant digits
+  // than the shortest round-trip representation (std::to_chars) can read back, so the search starts
+  // there instead of at 6: the same text for a fraction of the formatting work.
   char buffer[64];
-  for (int precision = 6; precision <= 17; ++precision) {
+  const auto shortest = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::scientific);
+  int digits = 0;
+  for (const char* c = buffer; c < shortest.ptr && *c != 'e'; ++c) digits += *c >= '0' && *c <= '9';
+  for (int precision = std::max(6, digits); precision <= 17; ++precision) {
     std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
     if (std::strtod(buffer, nullptr) == value) break;
   }

@@ -40,6 +40,11 @@ double OrificeFlowFunction::Slope(double r) const {
 }
 
 void OrificeFlowFunction::ValueAndSlope(double r, double* value, double* slope) const {
+  const bool subsonic = r > critical_ratio_ && r < laminar_ratio_;
+  ValueAndSlopeFromRoot(r, subsonic ? std::pow(r, 1.0 / k_) : 0.0, value, slope);
+}
+
+void OrificeFlowFunction::ValueAndSlopeFromRoot(double r, double a, double* value, double* slope) const {
   if (r <= critical_ratio_) {
     *value = psi_critical_;
     *slope = 0.0;
@@ -51,7 +56,6 @@ void OrificeFlowFunction::ValueAndSlope(double r, double* value, double* slope) 
     return;
   }
   // r^(2/k) = a^2 and r^((k+1)/k) = r a with a = r^(1/k).
-  const double a = std::pow(r, 1.0 / k_);
   const double g = 2.0 * k_ / (k_ - 1.0) * (a * a - r * a);
   const double psi = std::sqrt(std::max(g, 0.0));
   const double dg = 2.0 * k_ / (k_ - 1.0) * ((2.0 / k_) * a * a / r - ((k_ + 1.0) / k_) * a);

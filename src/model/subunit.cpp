@@ -85,6 +85,7 @@ Subunit::Subunit(const SubunitParams& params, const Ambient& ambient, const GasP
   const double cd_area = params.orifice_open ? params.discharge_coefficient * area : 0.0;
   flow_prefactor_ = cd_area * std::pow(p0_, 0.5 * temperature_exponent_) / std::sqrt(r_ * t0_);
   flow_scale_ = cd_area / std::sqrt(r_ * t0_);
+  exponent_is_k_ = n_ == gas.heat_capacity_ratio;
   if (params.refill_time_constant_s > 0.0) {
     // tau_s = Rs*(Ca + Cb), Ci = Vi/(n*R*T0)
     const double capacitance = (va0_ + vb_) / (n_ * r_ * t0_);
@@ -197,8 +198,9 @@ bool Subunit::StateJacobian(double x, double x_dot, const double* state, double*
 
 bool Subunit::DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot,
                                      double* jac, double* state_dot_at_rest) const {
-  // Three powers per call: the two polytropic temperatures and r^(1/k) of the flow function; the
-  // upstream Pu^(1 - e/2) follows from the upstream temperature.
+  // Three powers per call, two when n = k: the polytropic temperatures and r^(1/k) of the flow
+  // function (then r^(1/k) = r^(1 - e) = r Tu/Td); the upstream Pu^(1 - e/2) follows from the upstream
+  // temperature.
   const double pa = p0_ + state[0];
   const double pb = p0_ + state[1];
   const double va = MainVolume(x);
@@ -212,7 +214,10 @@ bool Subunit::DerivativesAndJacobian(double x, double x_dot, const double* state
   const double p_up = forward ? pa : pb;
   const double ratio = (forward ? pb : pa) / p_up;
   double psi, dpsi;
-  flow_function_.ValueAndSlope(ratio, &psi, &dpsi);
+  if (exponent_is_k_)
+    flow_function_.ValueAndSlopeFromRoot(ratio, ratio * (forward ? ta_rel / tb_rel : tb_rel / ta_rel), &psi, &dpsi);
+  else
+    flow_function_.ValueAndSlope(ratio, &psi, &dpsi);
   const double flow_per_psi = flow_scale_ * p_up / std::sqrt(forward ? ta_rel : tb_rel);
   const double q_up = flow_per_psi * psi;
   const double q = forward ? q_up : -q_up;

@@ -6,6 +6,7 @@
 #include <ceres/version.h>
 #include <gsl/gsl_version.h>
 #include <nlopt.h>
+#include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <sundials/sundials_config.h>
 
@@ -25,6 +26,9 @@ namespace {
 using DigestContext = std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)>;
 
 DigestContext NewSha256() {
+  // A digest needs no system OpenSSL configuration, and reading it costs a short command 2 ms.
+  static const bool initialised = OPENSSL_init_crypto(OPENSSL_INIT_NO_LOAD_CONFIG, nullptr) == 1;
+  PNEUSHIELD_CHECK(initialised) << "OpenSSL initialisation";
   DigestContext ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
   PNEUSHIELD_CHECK(ctx && EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) == 1) << "OpenSSL SHA-256 init";
   return ctx;

@@ -72,6 +72,16 @@ WarmStart PredictOrbit(const std::vector<WarmStart>& history, const std::vector<
   return guess;
 }
 
+// Without keep_loops the samples go as soon as the metrics are taken: freed at once, their memory
+// serves the next loop instead of fresh pages (a page fault costs as much as a tenth of a loop).
+void DropSamples(LoopResponse& r) {
+  std::vector<double>().swap(r.loop.displacement);
+  std::vector<double>().swap(r.loop.force);
+  std::vector<double>().swap(r.time_s);
+  std::vector<double>().swap(r.pressure_a_Pa);
+  std::vector<double>().swap(r.pressure_b_Pa);
+}
+
 }  // namespace
 
 CharacterizationResult Characterize(const Device& device, std::vector<double> frequencies,
@@ -99,6 +109,7 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
     c.amplitude = amplitudes[a];
     c.response = device.RespondSinusoid(frequencies[0], amplitudes[a], solver, warm.empty() ? nullptr : &warm);
     if (c.response.ok()) warm = c.response.warm_start;
+    if (!options.keep_loops) DropSamples(c.response);
     if (progress) progress();
   }
 
@@ -116,6 +127,7 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
       c.amplitude = amplitudes[a];
       const WarmStart guess = PredictOrbit(history, history_slope, history_f, frequencies[i]);
       c.response = device.RespondSinusoid(frequencies[i], amplitudes[a], solver, guess.empty() ? nullptr : &guess);
+      if (!options.keep_loops) DropSamples(c.response);
       if (c.response.ok()) {
         history.push_back(c.response.warm_start);
         history_slope.push_back(c.response.warm_slope);
@@ -134,13 +146,6 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
     }
   });
   for (ConditionResult& c : result.conditions) {
-    if (!options.keep_loops) {
-      c.response.loop.displacement.clear();
-      c.response.loop.force.clear();
-      c.response.time_s.clear();
-      c.response.pressure_a_Pa.clear();
-      c.response.pressure_b_Pa.clear();
-    }
     result.periods_integrated += c.response.periods_integrated;
     if (!c.response.ok()) ++result.failures;
   }

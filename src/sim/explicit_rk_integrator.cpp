@@ -75,8 +75,13 @@ void ExplicitRkIntegrator::SetFrequencySource(int column) {
 }
 
 bool ExplicitRkIntegrator::Rhs(const Stroke& stroke, double t, const double* u, double* u_dot) {
-  double x, x_dot;
-  stroke.Motion(t, &x, &x_dot);
+  // The sixth and seventh stages share t + h.
+  if (!(t == motion_t_ && &stroke == motion_stroke_)) {
+    stroke.Motion(t, &motion_x_, &motion_x_dot_);
+    motion_t_ = t;
+    motion_stroke_ = &stroke;
+  }
+  const double x = motion_x_, x_dot = motion_x_dot_;
   double* rest = frequency_column_ >= 0 ? frequency_source_.data() : nullptr;
   if (!element_.DerivativesAndJacobian(x, x_dot, u, u_dot, ns_ > 0 ? jacobian_.data() : nullptr, rest)) return false;
   if (ns_ == 0) return true;
@@ -168,6 +173,7 @@ IntegrationResult ExplicitRkIntegrator::Integrate(const Stroke& stroke, double t
                                                   const double* sens0, const std::vector<double>& sample_times,
                                                   const SampleObserver& observer, double* state1, double* sens1) {
   IntegrationResult result;
+  motion_stroke_ = nullptr;
   const int size = size_;
   double* u = u_.data();
   double* un = u_new_.data();

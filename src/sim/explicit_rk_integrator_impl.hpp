@@ -50,6 +50,8 @@ class ExplicitRkIntegrator {
   std::vector<double> u_, u_new_, stage_, error_, k1_, k2_, k3_, k4_, k5_, k6_, k7_;
   std::vector<double> dense_[5];
   std::vector<double> sample_;
+  const Stroke* motion_stroke_ = nullptr;  // stroke position and velocity at motion_t_
+  double motion_t_ = 0.0, motion_x_ = 0.0, motion_x_dot_ = 0.0;
   double last_step_ = 0.0;  // accepted step of the previous call: the next period's first guess
 };
 

@@ -21,6 +21,9 @@ class OrificeFlowFunction {
   // Value and Slope together from one power of r (the explicit loop integrator's hot path); equal to
   // them up to rounding.
   void ValueAndSlope(double pressure_ratio, double* value, double* slope) const;
+  // The same with r^(1/k) supplied by the caller (a polytropic subunit with n = k has it from its
+  // chamber temperatures).
+  void ValueAndSlopeFromRoot(double pressure_ratio, double root_1_over_k, double* value, double* slope) const;
 
  private:
   double SubsonicValue(double r) const;

@@ -97,6 +97,7 @@ class Subunit final : public ForceElement {
   double temperature_exponent_;  // (n - 1)/n
   double flow_prefactor_;        // Cd*A*P0^(e/2)/sqrt(R*T0): q = prefactor * Pu^(1 - e/2) * Psi(r)
   double flow_scale_;            // Cd*A/sqrt(R*T0): q = scale * Pu/sqrt(Tu/T0) * Psi(r), the same flow
+  bool exponent_is_k_;           // n = k: r^(1/k) = r * Tu/Td, no power needed for the flow function
   double refill_conductance_;
   double charged_mass_;
 };
