@@ -26,8 +26,11 @@ namespace {
 using DigestContext = std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)>;
 
 DigestContext NewSha256() {
-  // A digest needs no system OpenSSL configuration, and reading it costs a short command 2 ms.
-  static const bool initialised = OPENSSL_init_crypto(OPENSSL_INIT_NO_LOAD_CONFIG, nullptr) == 1;
+  // A digest needs neither the system OpenSSL configuration nor the legacy algorithm tables, and
+  // building them costs a short command 2 ms.
+  static const bool initialised =
+      OPENSSL_init_crypto(OPENSSL_INIT_NO_LOAD_CONFIG | OPENSSL_INIT_NO_ADD_ALL_CIPHERS | OPENSSL_INIT_NO_ADD_ALL_DIGESTS,
+                          nullptr) == 1;
   PNEUSHIELD_CHECK(initialised) << "OpenSSL initialisation";
   DigestContext ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
   PNEUSHIELD_CHECK(ctx && EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) == 1) << "OpenSSL SHA-256 init";
