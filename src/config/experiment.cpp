@@ -119,9 +119,9 @@ const KeyTable<SolverOptions>& SolverKeys() {
   static const KeyTable<S> table(
       "solver",
       {NumberKey("rtol", &S::rtol, "–", Within(0.0, 1e-2, true, true, "must be in (0, 0.01)"),
-                 "CVODE relative tolerance"),
+                 "relative tolerance of the loop integrator (explicit or BDF)"),
        NumberKey("atol_Pa", &S::atol_Pa, "Pa", Positive(),
-                 "CVODE absolute tolerance (state: chamber pressures minus the charge)"),
+                 "absolute tolerance of the loop integrator (state: chamber pressures minus the charge)"),
        NumberKey("pss_tolerance", &S::pss_tolerance, "–", Within(0.0, 1e-2, true, true, "must be in (0, 0.01)"),
                  "periodicity error of the returned loop, relative to the state's swing"),
        IntegerKey("max_periods", &S::max_periods, AtLeast(1.0), "periods integrated per loop before giving up"),

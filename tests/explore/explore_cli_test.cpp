@@ -110,7 +110,7 @@ TEST_F(ExploreCli, JournalOfAnotherConfigIsRefusedWithExitCode1) {
   const fs::path config = Config(SmallExploreConfig(6));
   ASSERT_EQ(Explore(config, "run").exit_code, 0);
   nlohmann::json changed = SmallExploreConfig(6);
-  changed["solver"]["rtol"] = 1e-7;  // any value but the default (1e-8)
+  changed["solver"]["rtol"] = 3e-8;  // any value but the default (1e-7)
   const CliResult r = Explore(Config(changed, "changed.json"), "run");
   EXPECT_EQ(r.exit_code, 1) << r.Describe();
   EXPECT_NE(r.err.find("journal.csv: journal belongs to a different configuration"), std::string::npos) << r.err;

@@ -62,7 +62,7 @@ TEST(ExploreSpec, ResolvedConfigReparsesToTheSameSweep) {
   renamed["name"] = "other";
   renamed["output"]["plots"] = true;
   EXPECT_EQ(ExploreConfigSha256(renamed), ExploreConfigSha256(resolved));
-  renamed["solver"]["rtol"] = 1e-7;  // any value but the default (1e-8)
+  renamed["solver"]["rtol"] = 3e-8;  // any value but the default (1e-7)
   EXPECT_NE(ExploreConfigSha256(renamed), ExploreConfigSha256(resolved));
 }
 

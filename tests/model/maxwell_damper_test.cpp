@@ -70,9 +70,13 @@ TEST(MaxwellDamper, TableLawReproducesTheBilinearLaw) {
   table.law = DamperLaw::kTable;
   table.force_velocity_table = {{0.0, 0.0}, {0.004, 9810.0}, {0.1, 9810.0 + 49.95e3 * 0.096}};
   const Device from_table(table), bilinear(MaxwellDamperParams{});
+  // Tight integration: the laws are compared, not the integrator's error at their kinks (within the
+  // stated 1e-5 at the defaults, 1.7e-6 measured).
+  SolverOptions tight;
+  tight.rtol = 1e-10;
   for (double f : {0.5, 4.0}) {
-    const auto a = from_table.RespondSinusoid(f, 3e-3, SolverOptions{});
-    const auto b = bilinear.RespondSinusoid(f, 3e-3, SolverOptions{});
+    const auto a = from_table.RespondSinusoid(f, 3e-3, tight);
+    const auto b = bilinear.RespondSinusoid(f, 3e-3, tight);
     ASSERT_TRUE(a.ok()) << a.message;
     ASSERT_TRUE(b.ok()) << b.message;
     EXPECT_NEAR(a.metrics.k_storage, b.metrics.k_storage, 1e-6 * b.metrics.k_storage) << f;

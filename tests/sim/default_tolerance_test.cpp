@@ -1,13 +1,14 @@
 // Accuracy study that picks the default solver settings (SolverOptions{}: explicit Dormand-Prince
-// integrator, rtol 1e-8, pss_tolerance 3e-6, 256 samples per period, the frequency-slope predictor of
+// integrator, rtol 1e-7, pss_tolerance 3e-6, 256 samples per period, the frequency-slope predictor of
 // a sweep). Oracle: runs of the other integrator (CVODES BDF) converged far tighter (rtol 1e-12, atol
 // 1e-9 Pa, pss_tolerance 1e-13, 4096 samples). Over the benchmark grid (sizing-example subunit, 20
 // log-spaced frequencies 0.25-10 Hz x 0.5/1/2/3 mm, a warm-started sweep as characterize runs it)
 // and over the default experiment (its four devices, 30 frequencies at 1 mm) every metric of the
-// defaults lies within 1e-5 (relative) of the tight run. Measured (2026-12): worst 1.4e-6 on the grid
-// and 9.7e-7 on the default experiment, 1.1 periods per loop (with BDF at the same tolerances, the
-// earlier defaults: 2.6e-6 and 9e-7, 1.6 periods per loop; BDF at rtol 1e-7 reached 1.0e-5 and
-// pss_tolerance 3e-5 1.5e-5, the first-order corrected loop). What allows 256 samples is the exact
+// defaults lies within 1e-5 (relative) of the tight run. Measured (2026-12): worst 1.9e-6 on the grid
+// and 2.3e-6 on the default experiment, 1.1 periods per loop; at rtol 1e-8, 1.4e-6 and 9.7e-7 for 25 %
+// more work, at rtol 3e-7 2.8e-5 on the grid. (BDF, the earlier defaults at rtol 1e-8: 2.6e-6 and 9e-7,
+// 1.6 periods per loop; BDF at rtol 1e-7 reached 1.0e-5, and pss_tolerance 3e-5 1.5e-5, the
+// first-order corrected loop.) What allows 256 samples is the exact
 // loop energy of a simulated sinusoid, E = pi*X*a1: the closed trapezoid of F dx it replaces is biased by
 // (2 pi/M)^2/6 = 1e-4 at M = 256, checked below against that closed form. The earlier solver (BDF,
 // rtol 1e-9, pss_tolerance 1e-9, 2048 samples) stays available as settings and is tighter still

@@ -22,7 +22,7 @@ std::string ToString(LoopIntegratorKind kind);
 // (relative) of a tightly converged run. rtol 1e-9, pss_tolerance 1e-9 and 2048 samples give the
 // earlier, tighter accuracy (README, solver).
 struct SolverOptions {
-  double rtol = 1e-8;             // CVODE relative tolerance
+  double rtol = 1e-7;             // relative tolerance of the loop integrator
   double atol_Pa = 1e-6;          // CVODE absolute tolerance on pressures (state is P - P0)
   double pss_tolerance = 3e-6;    // accepted periodicity error of the loop, relative to the state's swing
   int max_periods = 400;          // periods integrated per loop before giving up
