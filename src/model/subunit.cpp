@@ -185,15 +185,18 @@ bool Subunit::StateJacobian(double x, double x_dot, const double* state, double*
     dq_dpa = -dq_ddown;
     dq_dpb = -dq_dup;
   }
+  ChamberJacobian(pa, pb, va, ta, tb, q, dq_dpa, dq_dpb, EffectiveArea(x) * x_dot, jac);
+  return true;
+}
+
+void Subunit::ChamberJacobian(double pa, double pb, double va, double ta, double tb, double q, double dq_dpa,
+                              double dq_dpb, double area_rate, double* jac) const {
   const double e = temperature_exponent_;
   const double q_supply = refill_conductance_ * (p0_ - pa);
-  jac[0] = n_ / va *
-           (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) +
-            EffectiveArea(x) * x_dot);
+  jac[0] = n_ / va * (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) + area_rate);
   jac[1] = n_ / va * (-r_ * ta * dq_dpb);
   jac[2] = n_ / vb_ * r_ * tb * dq_dpa;
   jac[3] = n_ / vb_ * r_ * ((e * tb / pb) * q + tb * dq_dpb);
-  return true;
 }
 
 bool Subunit::DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot,
@@ -238,10 +241,7 @@ bool Subunit::DerivativesAndJacobian(double x, double x_dot, const double* state
   const double dq_ddown = scale * dpsi;
   const double dq_dpa = forward ? dq_dup : -dq_ddown;
   const double dq_dpb = forward ? dq_ddown : -dq_dup;
-  jac[0] = n_ / va * (r_ * (e * ta / pa) * (q_supply - q) + r_ * ta * (-refill_conductance_ - dq_dpa) + ae * x_dot);
-  jac[1] = n_ / va * (-r_ * ta * dq_dpb);
-  jac[2] = n_ / vb_ * r_ * tb * dq_dpa;
-  jac[3] = n_ / vb_ * r_ * ((e * tb / pb) * q + tb * dq_dpb);
+  ChamberJacobian(pa, pb, va, ta, tb, q, dq_dpa, dq_dpb, ae * x_dot, jac);
   return true;
 }
 

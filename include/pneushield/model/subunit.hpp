@@ -88,6 +88,10 @@ class Subunit final : public ForceElement {
   // Mass flow from the upstream (higher) to the downstream side and its partial derivatives.
   void UpstreamFlow(double p_up, double p_down, double* q, double* dq_dup, double* dq_ddown) const;
   double UpstreamFlowValue(double p_up, double p_down) const;
+  // d(state_dot)/d(state) from the flow and its slopes (StateJacobian and DerivativesAndJacobian);
+  // area_rate = Ae(x) * x_dot.
+  void ChamberJacobian(double pa, double pb, double va, double ta, double tb, double q, double dq_dpa, double dq_dpb,
+                       double area_rate, double* jacobian) const;
 
   SubunitParams params_;
   Ambient ambient_;
