@@ -24,6 +24,8 @@ find_package(NLopt CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(GSL REQUIRED)
+# libcrypto (the provenance SHA-256) from its archive: the shared one costs ~4 ms of start-up on every run.
+set(OPENSSL_USE_STATIC_LIBS TRUE)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 if(TARGET NLopt::nlopt_cxx)
@@ -107,7 +109,28 @@ target_compile_options(pneushield_fmu PRIVATE -Wall -Wextra)
 target_link_options(pneushield_fmu PRIVATE -static-libstdc++ -static-libgcc -Wl,--exclude-libs,ALL -Wl,-z,defs
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/fmu/exports.map)
 set_property(TARGET pneushield_fmu APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmu/exports.map)
-target_link_libraries(pneushield_core PRIVATE PkgConfig::LIBZIP LibXml2::LibXml2 ${CMAKE_DL_LIBS})
+# libzip and libxml2 are opened at run time by the commands that read or write FMUs
+# (src/fmi/archive_libraries.cpp): the core takes their headers and their sonames, not their link.
+function(pneushield_soname out library)
+  execute_process(COMMAND ${CMAKE_OBJDUMP} -p ${library} OUTPUT_VARIABLE dump RESULT_VARIABLE failed ERROR_QUIET)
+  if(NOT failed AND dump MATCHES "SONAME +([^ \n]+)")
+    set(${out} ${CMAKE_MATCH_1} PARENT_SCOPE)
+  else()
+    set(${out} ${library} PARENT_SCOPE)
+  endif()
+endfunction()
+find_library(PNEUSHIELD_LIBZIP_FILE NAMES zip HINTS ${LIBZIP_LIBRARY_DIRS} REQUIRED)
+pneushield_soname(PNEUSHIELD_LIBZIP_SONAME ${PNEUSHIELD_LIBZIP_FILE})
+get_target_property(PNEUSHIELD_LIBXML2_FILE LibXml2::LibXml2 IMPORTED_LOCATION)
+pneushield_soname(PNEUSHIELD_LIBXML2_SONAME ${PNEUSHIELD_LIBXML2_FILE})
+message(STATUS "FMU archives: ${PNEUSHIELD_LIBZIP_SONAME} and ${PNEUSHIELD_LIBXML2_SONAME}, opened when used")
+target_include_directories(pneushield_core PRIVATE
+  $<TARGET_PROPERTY:PkgConfig::LIBZIP,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:LibXml2::LibXml2,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(pneushield_core PRIVATE $<TARGET_PROPERTY:LibXml2::LibXml2,INTERFACE_COMPILE_DEFINITIONS>)
+set_source_files_properties(src/fmi/archive_libraries.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PNEUSHIELD_LIBZIP_SONAME=\"${PNEUSHIELD_LIBZIP_SONAME}\";PNEUSHIELD_LIBXML2_SONAME=\"${PNEUSHIELD_LIBXML2_SONAME}\"")
+target_link_libraries(pneushield_core PRIVATE ${CMAKE_DL_LIBS})
 set_source_files_properties(src/app/export_fmu_command.cpp PROPERTIES
   COMPILE_DEFINITIONS "PNEUSHIELD_FMU_BINARY=\"$<TARGET_FILE:pneushield_fmu>\";PNEUSHIELD_FMU_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
 add_dependencies(pneushield pneushield_fmu)
