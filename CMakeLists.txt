@@ -49,6 +49,7 @@ add_custom_target(pneushield_build_revision
 
 file(GLOB_RECURSE PNEUSHIELD_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER PNEUSHIELD_CORE_SOURCES EXCLUDE REGEX ".*/src/cli/main\\.cpp$")
+list(FILTER PNEUSHIELD_CORE_SOURCES EXCLUDE REGEX ".*/src/fit/ceres_fitter\\.cpp$")
 
 add_library(pneushield_core ${PNEUSHIELD_CORE_SOURCES} ${PNEUSHIELD_BUILD_REVISION})
 add_dependencies(pneushield_core pneushield_build_revision)
@@ -62,8 +63,10 @@ target_include_directories(pneushield_core
 target_link_libraries(pneushield_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared Ceres::ceres ${PNEUSHIELD_NLOPT_TARGET} GSL::gsl OpenSSL::Crypto)
+          SUNDIALS::sunlinsoldense_shared ${PNEUSHIELD_NLOPT_TARGET} GSL::gsl OpenSSL::Crypto)
 target_compile_options(pneushield_core PRIVATE -Wall -Wextra)
+# Ceres: the core takes its headers (the version in provenance.json); the solve is in the module below.
+target_include_directories(pneushield_core PRIVATE $<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>)
 
 add_executable(pneushield src/cli/main.cpp)
 target_link_libraries(pneushield PRIVATE pneushield::core CLI11::CLI11)
@@ -71,6 +74,28 @@ target_include_directories(pneushield PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+set_source_files_properties(src/core/shared_library.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PNEUSHIELD_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
+
+# The Ceres half of fitting (src/fit/ceres_backend.hpp), opened by the first fit so that Ceres and its
+# SuiteSparse/LAPACK chain stay out of every other command's start-up. It calls the program back for
+# the model: every program linking the core exports its pneushield:: symbols.
+add_library(pneushield_fit_ceres MODULE src/fit/ceres_fitter.cpp src/fit/identifiability.cpp src/core/parallel_for.cpp)
+set_target_properties(pneushield_fit_ceres PROPERTIES PREFIX "" POSITION_INDEPENDENT_CODE ON)
+target_include_directories(pneushield_fit_ceres PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(pneushield_fit_ceres PRIVATE Ceres::ceres GSL::gsl Eigen3::Eigen nlohmann_json::nlohmann_json
+                      Threads::Threads)
+target_compile_options(pneushield_fit_ceres PRIVATE -Wall -Wextra)
+target_link_options(pneushield_fit_ceres PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fit/ceres_backend.map)
+set_property(TARGET pneushield_fit_ceres APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/fit/ceres_backend.map)
+add_dependencies(pneushield_core pneushield_fit_ceres)
+set_source_files_properties(src/fit/fitter.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PNEUSHIELD_FIT_BACKEND_BUILD_PATH=\"$<TARGET_FILE:pneushield_fit_ceres>\"")
+target_link_options(pneushield_core INTERFACE
+  "LINKER:--dynamic-list=$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src/fit/program_symbols.list>$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/pneushield/program_symbols.list>")
+install(TARGETS pneushield_fit_ceres LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pneushield)
+install(FILES src/fit/program_symbols.list DESTINATION ${CMAKE_INSTALL_DATADIR}/pneushield)
 install(TARGETS pneushield_core pneushield EXPORT pneushieldTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -132,7 +157,7 @@ set_source_files_properties(src/fmi/archive_libraries.cpp PROPERTIES COMPILE_DEF
   "PNEUSHIELD_LIBZIP_SONAME=\"${PNEUSHIELD_LIBZIP_SONAME}\";PNEUSHIELD_LIBXML2_SONAME=\"${PNEUSHIELD_LIBXML2_SONAME}\"")
 target_link_libraries(pneushield_core PRIVATE ${CMAKE_DL_LIBS})
 set_source_files_properties(src/app/export_fmu_command.cpp PROPERTIES
-  COMPILE_DEFINITIONS "PNEUSHIELD_FMU_BINARY=\"$<TARGET_FILE:pneushield_fmu>\";PNEUSHIELD_FMU_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
+  COMPILE_DEFINITIONS "PNEUSHIELD_FMU_BINARY=\"$<TARGET_FILE:pneushield_fmu>\"")
 add_dependencies(pneushield pneushield_fmu)
 install(TARGETS pneushield_fmu LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pneushield)
 

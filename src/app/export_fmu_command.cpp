@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "core/shared_library.hpp"
 #include "fmi/archive_libraries.hpp"
 #include "pneushield/app/fmu_commands.hpp"
 #include "pneushield/build_info.hpp"
@@ -18,27 +19,12 @@
 #ifndef PNEUSHIELD_FMU_BINARY
 #define PNEUSHIELD_FMU_BINARY ""
 #endif
-#ifndef PNEUSHIELD_FMU_LIBDIR
-#define PNEUSHIELD_FMU_LIBDIR "lib"
-#endif
 
 namespace pneushield {
 namespace fs = std::filesystem;
 
 fs::path FindFmuBinary() {
-  std::vector<fs::path> candidates;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    candidates.push_back(exe.parent_path() / "pneushield_fmu.so");
-    candidates.push_back(exe.parent_path().parent_path() / PNEUSHIELD_FMU_LIBDIR / "pneushield" / "pneushield_fmu.so");
-  }
-  candidates.push_back(PNEUSHIELD_FMU_BINARY);
-  for (const auto& c : candidates)
-    if (!c.empty() && fs::is_regular_file(c, ec)) return c;
-  std::string list;
-  for (const auto& c : candidates) list += (list.empty() ? "" : ", ") + c.string();
-  throw InputError("export-fmu: the FMU binary pneushield_fmu.so is not installed (looked in " + list + ")");
+  return FindPneushieldModule("pneushield_fmu.so", PNEUSHIELD_FMU_BINARY, "export-fmu: the FMU binary");
 }
 
 namespace {

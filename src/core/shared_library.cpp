@@ -2,16 +2,23 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "pneushield/core/error.hpp"
 
+#ifndef PNEUSHIELD_INSTALL_LIBDIR
+#define PNEUSHIELD_INSTALL_LIBDIR "lib"
+#endif
+
 namespace pneushield {
+namespace fs = std::filesystem;
 
 SharedLibrary::SharedLibrary(const std::string& file, const std::string& purpose) : file_(file), purpose_(purpose) {
   handle_ = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle_) {
     const char* why = dlerror();
-    throw InputError("cannot load " + file + ", which " + purpose + " needs (" + (why ? why : "unknown reason") +
-                     "); is it installed?");
+    throw InputError("cannot load " + file + ", which " + purpose + " needs (" + (why ? why : "unknown reason") + ")");
   }
 }
 
@@ -20,9 +27,27 @@ void* SharedLibrary::Symbol(const char* symbol) const {
   void* address = dlsym(handle_, symbol);
   if (!address) {
     const char* why = dlerror();
-    throw InputError(file_ + " (needed by " + purpose_ + ") does not define " + symbol + (why ? std::string(" (") + why + ")" : ""));
+    throw InputError(file_ + " (needed by " + purpose_ + ") does not define " + symbol +
+                     (why ? std::string(" (") + why + ")" : ""));
   }
   return address;
+}
+
+fs::path FindPneushieldModule(const std::string& file_name, const std::string& build_path, const std::string& what) {
+  std::vector<fs::path> candidates;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    candidates.push_back(exe.parent_path() / file_name);
+    candidates.push_back(exe.parent_path().parent_path() / PNEUSHIELD_INSTALL_LIBDIR / "pneushield" / file_name);
+  }
+  if (!build_path.empty() && std::find(candidates.begin(), candidates.end(), fs::path(build_path)) == candidates.end())
+    candidates.push_back(build_path);
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c, ec)) return c;
+  std::string list;
+  for (const auto& c : candidates) list += (list.empty() ? "" : ", ") + c.string();
+  throw InputError(what + " " + file_name + " is not installed (looked in " + list + ")");
 }
 
 }  // namespace pneushield

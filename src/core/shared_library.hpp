@@ -3,6 +3,7 @@
 // back-end are opened this way, so every other command starts without loading them and the libraries
 // they pull in (libcrypto, ICU, SuiteSparse, LAPACK): about 15 ms of start-up on every run.
 // A library stays open for the rest of the process.
+#include <filesystem>
 #include <string>
 
 namespace pneushield {
@@ -26,5 +27,11 @@ class SharedLibrary {
   void* handle_ = nullptr;
   std::string file_, purpose_;
 };
+
+// One of pneushield's own modules: next to the program, in <prefix>/<libdir>/pneushield/ of an
+// installed program, or where the build put it (`build_path`). InputError "<what> <file_name> is not
+// installed (looked in ...)" when none exists.
+std::filesystem::path FindPneushieldModule(const std::string& file_name, const std::string& build_path,
+                                           const std::string& what);
 
 }  // namespace pneushield
