@@ -307,7 +307,7 @@ Table ReadCsvFile(const fs::path& path) {
   return ParseCsv(contents.str(), path.string());
 }
 
-void WriteFileAtomically(const fs::path& path, const std::string& contents) {
+void WriteFileAtomically(const fs::path& path, const std::string& contents, bool sync_directory) {
   const std::string name = path.filename().string();
   if (name.empty() || name == "." || name == "..") ThrowWriteError(path, "not a file name");
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -335,17 +335,20 @@ void WriteFileAtomically(const fs::path& path, const std::string& contents) {
   if (::fsync(fd) != 0) fail(errno, fd);
   if (::close(fd) != 0) fail(errno, -1);
   if (::rename(temp.c_str(), path.c_str()) != 0) fail(errno, -1);
-  FsyncDirectory(dir);
+  if (sync_directory) FsyncDirectory(dir);
 }
 
-OutputDirectory::OutputDirectory(fs::path dir) : dir_(std::move(dir)) { CreateDirectories(dir_); }
+OutputDirectory::OutputDirectory(fs::path dir, bool sync_directories)
+    : dir_(std::move(dir)), sync_directories_(sync_directories) {
+  CreateDirectories(dir_);
+}
 
 fs::path OutputDirectory::File(const std::string& name) const { return CheckedRelative(dir_, name); }
 
 void OutputDirectory::WriteText(const std::string& name, const std::string& contents) const {
   const fs::path file = File(name);
   if (file.parent_path() != dir_) CreateDirectories(file.parent_path());
-  WriteFileAtomically(file, contents);
+  WriteFileAtomically(file, contents, sync_directories_);
 }
 
 void OutputDirectory::WriteJson(const std::string& name, const nlohmann::json& value) const {
@@ -358,7 +361,7 @@ void OutputDirectory::WriteTable(const std::string& name, const Table& table) co
 
 StagedOutput::StagedOutput(fs::path final_dir)
     : final_dir_(NormalFolder(final_dir)),
-      staging_(PrepareStaging(final_dir_, &created_ancestor_)) {}
+      staging_(PrepareStaging(final_dir_, &created_ancestor_), /*sync_directories=*/false) {}
 
 void StagedOutput::Commit() {
   PNEUSHIELD_CHECK(!committed_) << "StagedOutput::Commit called twice for " << final_dir_.string();

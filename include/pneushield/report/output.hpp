@@ -40,17 +40,19 @@ Table ParseCsv(const std::string& text, const std::string& name_for_messages);
 Table ReadCsvFile(const std::filesystem::path& path);
 
 // Writes path atomically: a temp file ".<name>.tmp.<pid>.<counter>" in the same directory, fsync,
-// rename over the target. Readers see either the old or the new file, never a partial one. Throws
-// InputError naming the path on failure (the parent directory must exist). Never leaves the temp
-// file behind.
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& contents);
+// rename over the target, and (with sync_directory) fsync the directory so the rename survives a
+// crash. Readers see either the old or the new file, never a partial one. Throws InputError naming
+// the path on failure (the parent directory must exist). Never leaves the temp file behind.
+void WriteFileAtomically(const std::filesystem::path& path, const std::string& contents, bool sync_directory = true);
 
 // Output folder of one run. Creates the folder (and parents). Every write is atomic. Names are
 // relative paths inside the folder ("fit.json", "plots/loop.svg"); subfolders are created on demand;
 // absolute names and ".." are rejected with InputError.
 class OutputDirectory {
  public:
-  explicit OutputDirectory(std::filesystem::path dir);
+  // sync_directories = false for a staging folder, whose entries only count once Commit has moved
+  // them (and synced the final folders): it saves one fsync per file.
+  explicit OutputDirectory(std::filesystem::path dir, bool sync_directories = true);
 
   const std::filesystem::path& path() const { return dir_; }
   std::filesystem::path File(const std::string& name) const;
@@ -62,6 +64,7 @@ class OutputDirectory {
 
  private:
   std::filesystem::path dir_;
+  bool sync_directories_ = true;
 };
 
 // Staging for "no partial outputs": a job writes all its files into a hidden staging folder next to
