@@ -75,12 +75,14 @@ target_include_directories(pneushield PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set_source_files_properties(src/core/shared_library.cpp PROPERTIES
-  COMPILE_DEFINITIONS "PNEUSHIELD_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
+  COMPILE_DEFINITIONS "PNEUSHIELD_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";PNEUSHIELD_INSTALL_MODULE_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/pneushield\"")
 
 # The Ceres half of fitting (src/fit/ceres_backend.hpp), opened by the first fit so that Ceres and its
 # SuiteSparse/LAPACK chain stay out of every other command's start-up. It calls the program back for
 # the model: every program linking the core exports its pneushield:: symbols.
-add_library(pneushield_fit_ceres MODULE src/fit/ceres_fitter.cpp src/fit/identifiability.cpp src/core/parallel_for.cpp)
+add_library(pneushield_fit_ceres MODULE src/fit/ceres_fitter.cpp src/fit/identifiability.cpp src/core/parallel_for.cpp
+            ${PNEUSHIELD_BUILD_REVISION})
+add_dependencies(pneushield_fit_ceres pneushield_build_revision)
 set_target_properties(pneushield_fit_ceres PROPERTIES PREFIX "" POSITION_INDEPENDENT_CODE ON)
 target_include_directories(pneushield_fit_ceres PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src
                            ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -10,6 +10,9 @@
 #ifndef PNEUSHIELD_INSTALL_LIBDIR
 #define PNEUSHIELD_INSTALL_LIBDIR "lib"
 #endif
+#ifndef PNEUSHIELD_INSTALL_MODULE_DIR
+#define PNEUSHIELD_INSTALL_MODULE_DIR "/usr/local/lib/pneushield"
+#endif
 
 namespace pneushield {
 namespace fs = std::filesystem;
@@ -41,8 +44,10 @@ fs::path FindPneushieldModule(const std::string& file_name, const std::string& b
     candidates.push_back(exe.parent_path() / file_name);
     candidates.push_back(exe.parent_path().parent_path() / PNEUSHIELD_INSTALL_LIBDIR / "pneushield" / file_name);
   }
-  if (!build_path.empty() && std::find(candidates.begin(), candidates.end(), fs::path(build_path)) == candidates.end())
-    candidates.push_back(build_path);
+  // Then the build that made this program's core library, then its configured install folder (for a
+  // program embedding the installed core outside the prefix).
+  for (const fs::path& c : {fs::path(build_path), fs::path(PNEUSHIELD_INSTALL_MODULE_DIR) / file_name})
+    if (!c.empty() && std::find(candidates.begin(), candidates.end(), c) == candidates.end()) candidates.push_back(c);
   for (const auto& c : candidates)
     if (fs::is_regular_file(c, ec)) return c;
   std::string list;

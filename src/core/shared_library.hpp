@@ -29,8 +29,8 @@ class SharedLibrary {
 };
 
 // One of pneushield's own modules: next to the program, in <prefix>/<libdir>/pneushield/ of an
-// installed program, or where the build put it (`build_path`). InputError "<what> <file_name> is not
-// installed (looked in ...)" when none exists.
+// installed program, where the build put it (`build_path`), or in the configured install folder.
+// InputError "<what> <file_name> is not installed (looked in ...)" when none exists.
 std::filesystem::path FindPneushieldModule(const std::string& file_name, const std::string& build_path,
                                            const std::string& what);
 

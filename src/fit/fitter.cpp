@@ -81,8 +81,12 @@ const CeresFitBackend& CeresFit() {
     const CeresFitBackend* (*entry)() = nullptr;
     library.Resolve(&entry, "pneushield_ceres_fit_backend");
     const CeresFitBackend* found = entry();
-    if (!found || !found->fit || !found->SameBuildAs(CeresFitBackend::OfThisBuild(nullptr)))
-      throw InputError(path + " is from another build of pneushield: rebuild or reinstall pneushield");
+    const CeresFitBackend ours = CeresFitBackend::OfThisBuild(nullptr);
+    if (!found || !found->fit || !found->SameBuildAs(ours))
+      throw InputError(path + " is from another build of pneushield (" +
+                       (found ? std::string(found->version) + " " + found->git_commit : std::string("unknown")) +
+                       "; this program is " + ours.version + " " + ours.git_commit +
+                       "): rebuild or reinstall pneushield");
     return *found;
   }();
   return backend;

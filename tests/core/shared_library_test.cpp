@@ -72,7 +72,9 @@ TEST(SharedLibrary, MissingModuleListsWhereItLooked) {
   const std::string message =
       Message([] { FindPneushieldModule("no_such_module.so", "/nonexistent/build/no_such_module.so", "test: the module"); });
   EXPECT_EQ(message.rfind("test: the module no_such_module.so is not installed (looked in ", 0), 0u) << message;
-  EXPECT_NE(message.find("/nonexistent/build/no_such_module.so)"), std::string::npos) << message;
+  // Next to the program, its ../lib/pneushield, the build path, the configured install folder.
+  EXPECT_NE(message.find(", /nonexistent/build/no_such_module.so, "), std::string::npos) << message;
+  EXPECT_NE(message.find("/pneushield/no_such_module.so)"), std::string::npos) << message;
 }
 
 TEST(StartUp, LinkingTheCoreLoadsNoFitOrFmuLibraryUntilUsed) {
