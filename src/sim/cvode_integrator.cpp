@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "cvode_flags_impl.hpp"
+#include "sensitivity_rhs_impl.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield::sim_internal {
@@ -102,35 +103,22 @@ int CvodeIntegrator::SensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector,
       data->sens_jacobian_t = t;
       data->sens_jacobian_valid = true;
     }
-    for (int k = 0; k < ns; ++k) {
-      const double* s = N_VGetArrayPointer(ys[k]);
-      double* sdot = N_VGetArrayPointer(ysdot[k]);
-      for (int i = 0; i < n; ++i) {
-        double sum = 0.0;
-        for (int j = 0; j < n; ++j) sum += data->sens_jacobian[static_cast<std::size_t>(i * n + j)] * s[j];
-        sdot[i] = sum;
-      }
-    }
+    auto column = [&](int k) -> const double* { return N_VGetArrayPointer(ys[k]); };
+    auto column_dot = [&](int k) { return N_VGetArrayPointer(ysdot[k]); };
+    sim_internal::ApplyStateJacobian(n, data->sens_jacobian.data(), ns, column, column_dot);
     if (data->frequency_column >= 0 && data->frequency_column < ns) {
       if (!data->element->Derivatives(x, 0.0, state, data->frequency_source.data())) return 1;
       const double omega = 2.0 * M_PI / data->stroke->Period();
-      double* sdot = N_VGetArrayPointer(ysdot[data->frequency_column]);
-      for (int i = 0; i < n; ++i) sdot[i] -= data->frequency_source[static_cast<std::size_t>(i)] / omega;
+      sim_internal::AddFrequencySource(n, data->frequency_source.data(), omega, column_dot(data->frequency_column));
     }
     if (!data->parameter_indices.empty()) {
-      // Parameter sensitivities add the source scale * df/dp.
       if (!data->element->DerivativesParameterJacobian(x, x_dot, N_VGetArrayPointer(y),
                                                        data->parameter_jacobian.data()))
         return 1;
-      const int count = static_cast<int>(data->parameter_indices.size());
-      const int columns = data->parameter_count;
-      for (int k = 0; k < count && data->first_parameter_column + k < ns; ++k) {
-        double* sdot = N_VGetArrayPointer(ysdot[data->first_parameter_column + k]);
-        const int p = data->parameter_indices[static_cast<std::size_t>(k)];
-        const double scale = data->parameter_scales[static_cast<std::size_t>(k)];
-        for (int i = 0; i < n; ++i)
-          sdot[i] += scale * data->parameter_jacobian[static_cast<std::size_t>(i * columns + p)];
-      }
+      sim_internal::AddParameterSources(n, data->parameter_jacobian.data(), data->parameter_count,
+                                        data->parameter_indices.data(), data->parameter_scales.data(),
+                                        static_cast<int>(data->parameter_indices.size()),
+                                        data->first_parameter_column, ns, column_dot);
     }
     return 0;
   } catch (...) {

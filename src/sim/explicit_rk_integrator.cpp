@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pneushield/core/error.hpp"
+#include "sensitivity_rhs_impl.hpp"
 
 namespace pneushield::sim_internal {
 namespace {
@@ -86,28 +87,16 @@ bool ExplicitRkIntegrator::Rhs(const Stroke& stroke, double t, const double* u, 
   if (!element_.DerivativesAndJacobian(x, x_dot, u, u_dot, ns_ > 0 ? jacobian_.data() : nullptr, rest)) return false;
   if (ns_ == 0) return true;
   const int n = n_;
-  for (int k = 0; k < ns_; ++k) {
-    const double* s = u + n * (1 + k);
-    double* s_dot = u_dot + n * (1 + k);
-    for (int i = 0; i < n; ++i) {
-      double sum = 0.0;
-      for (int j = 0; j < n; ++j) sum += jacobian_[static_cast<std::size_t>(i * n + j)] * s[j];
-      s_dot[i] = sum;
-    }
-  }
-  if (rest) {
-    const double omega = 2.0 * M_PI / stroke.Period();
-    double* s_dot = u_dot + n * (1 + frequency_column_);
-    for (int i = 0; i < n; ++i) s_dot[i] -= rest[i] / omega;
-  }
+  // The columns follow the state in u: column k at u + n (1 + k).
+  auto column = [&](int k) -> const double* { return u + n * (1 + k); };
+  auto column_dot = [&](int k) { return u_dot + n * (1 + k); };
+  ApplyStateJacobian(n, jacobian_.data(), ns_, column, column_dot);
+  if (rest) AddFrequencySource(n, rest, 2.0 * M_PI / stroke.Period(), column_dot(frequency_column_));
   if (!parameter_indices_.empty()) {
     if (!element_.DerivativesParameterJacobian(x, x_dot, u, parameter_jacobian_.data())) return false;
-    for (std::size_t k = 0; k < parameter_indices_.size(); ++k) {
-      double* s_dot = u_dot + n * (1 + first_parameter_column_ + static_cast<int>(k));
-      const int p = parameter_indices_[k];
-      for (int i = 0; i < n; ++i)
-        s_dot[i] += parameter_scales_[k] * parameter_jacobian_[static_cast<std::size_t>(i * parameter_columns_ + p)];
-    }
+    AddParameterSources(n, parameter_jacobian_.data(), parameter_columns_, parameter_indices_.data(),
+                        parameter_scales_.data(), static_cast<int>(parameter_indices_.size()), first_parameter_column_,
+                        ns_, column_dot);
   }
   for (int i = n; i < size_; ++i)
     if (!std::isfinite(u_dot[i])) return false;
