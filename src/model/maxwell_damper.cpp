@@ -148,6 +148,16 @@ bool MaxwellDamper::StateJacobian(double x, double, const double* state, double*
   return true;
 }
 
+bool MaxwellDamper::DerivativesAndJacobian(double x, double, const double* state, double* state_dot, double* jacobian,
+                                           double* state_dot_at_rest) const {
+  double dv_df;
+  state_dot[0] = DamperVelocity(params_.series_stiffness_N_per_m * (x - state[0]), &dv_df);
+  if (!std::isfinite(state_dot[0])) return false;
+  if (jacobian) jacobian[0] = -params_.series_stiffness_N_per_m * dv_df;
+  if (state_dot_at_rest) state_dot_at_rest[0] = state_dot[0];
+  return true;
+}
+
 double MaxwellDamper::Force(double x, const double* state) const {
   return params_.series_stiffness_N_per_m * (x - state[0]);
 }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "pneushield/model/maxwell_damper.hpp"
 #include "pneushield/sim/characterize.hpp"
 
 namespace pneushield {
@@ -81,6 +82,32 @@ TEST(MaxwellDamper, TableLawReproducesTheBilinearLaw) {
     ASSERT_TRUE(b.ok()) << b.message;
     EXPECT_NEAR(a.metrics.k_storage, b.metrics.k_storage, 1e-6 * b.metrics.k_storage) << f;
     EXPECT_NEAR(a.metrics.c_eq, b.metrics.c_eq, 1e-6 * b.metrics.c_eq) << f;
+  }
+}
+
+TEST(MaxwellDamper, FusedEvaluationEqualsTheSeparateCalls) {
+  // One damper-law evaluation (the explicit loop integrator's call per stage) gives exactly what
+  // Derivatives, StateJacobian and Derivatives at rest give, on both sides of the blow-off and of
+  // the table's kink, for each law.
+  MaxwellDamperParams linear, bilinear, table;
+  linear.law = DamperLaw::kLinear;
+  table.law = DamperLaw::kTable;
+  table.force_velocity_table = {{0.0, 0.0}, {0.004, 9810.0}, {0.1, 9810.0 + 49.95e3 * 0.096}};
+  for (const MaxwellDamperParams& params : {linear, bilinear, table}) {
+    const MaxwellDamper damper(params);
+    for (double stretch : {-2e-3, -5e-4, -1e-6, 0.0, 3e-7, 8e-4, 5e-3}) {  // |F| = Ks*stretch, blow-off at 1.1e-3 m
+      const double x = 1e-3, state[1] = {x - stretch};
+      double f, jac, rest, f_fused, jac_fused, rest_fused;
+      ASSERT_TRUE(damper.Derivatives(x, 0.07, state, &f));
+      ASSERT_TRUE(damper.StateJacobian(x, 0.07, state, &jac));
+      ASSERT_TRUE(damper.Derivatives(x, 0.0, state, &rest));
+      ASSERT_TRUE(damper.DerivativesAndJacobian(x, 0.07, state, &f_fused, &jac_fused, &rest_fused));
+      EXPECT_EQ(f_fused, f) << stretch;
+      EXPECT_EQ(jac_fused, jac) << stretch;
+      EXPECT_EQ(rest_fused, rest) << stretch;
+      ASSERT_TRUE(damper.DerivativesAndJacobian(x, 0.07, state, &f_fused, nullptr, nullptr));  // outputs optional
+      EXPECT_EQ(f_fused, f) << stretch;
+    }
   }
 }
 

@@ -41,6 +41,9 @@ class MaxwellDamper final : public ForceElement {
   void EquilibriumState(double x0, double* state) const override { state[0] = x0; }
   bool Derivatives(double x, double x_dot, const double* state, double* state_dot) const override;
   bool StateJacobian(double x, double x_dot, const double* state, double* jacobian) const override;
+  // One evaluation of the damper law for all three (the rate does not depend on x_dot).
+  bool DerivativesAndJacobian(double x, double x_dot, const double* state, double* state_dot, double* jacobian,
+                              double* state_dot_at_rest) const override;
   double Force(double x, const double* state) const override;
   std::vector<double> AbsoluteTolerances(double atol_Pa) const override;
   int ShootingSize() const override { return 1; }
