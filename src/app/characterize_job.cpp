@@ -36,6 +36,21 @@ std::vector<std::size_t> Spread(std::size_t n, std::size_t count) {
   return out;
 }
 
+// The loop plots: at Spread(na, kLoopPlots) amplitudes, Spread(nf, kLoopPlots) frequencies each; with
+// several amplitudes, every amplitude at Spread(nf, kAmplitudeLoopPlots) frequencies.
+constexpr std::size_t kLoopPlots = 6, kAmplitudeLoopPlots = 3;
+
+// The conditions (amplitude-major) whose loops the plots draw: only their samples are kept.
+std::vector<bool> PlottedLoops(std::size_t nf, std::size_t na) {
+  std::vector<bool> plotted(nf * na, false);
+  for (std::size_t a : Spread(na, kLoopPlots))
+    for (std::size_t i : Spread(nf, kLoopPlots)) plotted[a * nf + i] = true;
+  if (na > 1)
+    for (std::size_t i : Spread(nf, kAmplitudeLoopPlots))
+      for (std::size_t a = 0; a < na; ++a) plotted[a * nf + i] = true;
+  return plotted;
+}
+
 std::vector<CurveSet> CurvesPerAmplitude(const CharacterizationResult& r, std::size_t nf, std::size_t na,
                                          ExcitationMode mode, const std::string& prefix = "") {
   std::vector<CurveSet> curves;
@@ -68,7 +83,9 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
   CharacterizationOptions options;
   options.solver = config.solver;
   options.threads = context.threads;
-  options.keep_loops = config.output.loops || config.output.plots;  // else dropped as soon as taken
+  options.keep_loops = config.output.loops;  // else dropped as soon as taken, but for the plotted ones
+  if (config.output.plots)
+    options.keep_loop = PlottedLoops(config.excitation.frequencies_Hz.size(), config.excitation.amplitudes.size());
   const auto t0 = std::chrono::steady_clock::now();
   OneResult one;
   one.result = Characterize(device, config.excitation.frequencies_Hz, config.excitation.amplitudes, options,
@@ -85,8 +102,8 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
       if (c.response.ok()) out.WriteTable(prefix + LoopFileName(c.frequency_Hz, c.amplitude, mode), LoopTable(c.response, mode));
 
   // Loops at each amplitude over frequency, and at a few frequencies over amplitude.
-  const std::vector<std::size_t> f_pick = Spread(nf, 6);
-  for (std::size_t a : Spread(na, 6)) {
+  const std::vector<std::size_t> f_pick = Spread(nf, kLoopPlots);
+  for (std::size_t a : Spread(na, kLoopPlots)) {
     PlotSpec spec = LoopPlot("Hysteresis loops at " + AmplitudeLabel(config.excitation.amplitudes[a], mode) + " (" +
                                  device.Description() + ")", mode);
     for (std::size_t i : f_pick) {
@@ -96,7 +113,7 @@ OneResult CharacterizeOne(const ExperimentConfig& config, const RunContext& cont
     plots.Plot(prefix + "plots/loops_at_" + FormatNumber(config.excitation.amplitudes[a]) + (mode == ExcitationMode::kYaw ? "rad" : "m") + ".svg", spec);
   }
   if (na > 1) {
-    for (std::size_t i : Spread(nf, 3)) {
+    for (std::size_t i : Spread(nf, kAmplitudeLoopPlots)) {
       const double f = r.conditions[i].frequency_Hz;
       PlotSpec spec = LoopPlot("Hysteresis loops at " + FormatNumber(f) + " Hz (" + device.Description() + ")", mode);
       for (std::size_t a = 0; a < na; ++a) {

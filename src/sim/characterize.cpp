@@ -72,7 +72,7 @@ WarmStart PredictOrbit(const std::vector<WarmStart>& history, const std::vector<
   return guess;
 }
 
-// Without keep_loops the samples go as soon as the metrics are taken: freed at once, their memory
+// Loops not kept lose their samples as soon as the metrics are taken: freed at once, their memory
 // serves the next loop instead of fresh pages (a page fault costs as much as a tenth of a loop).
 void DropSamples(LoopResponse& r) {
   std::vector<double>().swap(r.loop.displacement);
@@ -102,6 +102,9 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
   // With frequency_slope every orbit also returns its slope along frequency, for the predictor.
   SolverOptions solver = options.solver;
   solver.frequency_slope = options.frequency_slope && options.solver.method == PssMethod::kShooting;
+  auto drop_unless_kept = [&](std::size_t index, LoopResponse& response) {
+    if (!options.keep_loops && !(index < options.keep_loop.size() && options.keep_loop[index])) DropSamples(response);
+  };
   WarmStart warm;
   for (std::size_t a : amplitude_order) {
     ConditionResult& c = result.conditions[a * nf];
@@ -109,7 +112,7 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
     c.amplitude = amplitudes[a];
     c.response = device.RespondSinusoid(frequencies[0], amplitudes[a], solver, warm.empty() ? nullptr : &warm);
     if (c.response.ok()) warm = c.response.warm_start;
-    if (!options.keep_loops) DropSamples(c.response);
+    drop_unless_kept(a * nf, c.response);
     if (progress) progress();
   }
 
@@ -127,7 +130,7 @@ CharacterizationResult Characterize(const Device& device, std::vector<double> fr
       c.amplitude = amplitudes[a];
       const WarmStart guess = PredictOrbit(history, history_slope, history_f, frequencies[i]);
       c.response = device.RespondSinusoid(frequencies[i], amplitudes[a], solver, guess.empty() ? nullptr : &guess);
-      if (!options.keep_loops) DropSamples(c.response);
+      drop_unless_kept(a * nf + i, c.response);
       if (c.response.ok()) {
         history.push_back(c.response.warm_start);
         history_slope.push_back(c.response.warm_slope);

@@ -222,6 +222,33 @@ TEST(Sweep, ThreadCountDoesNotChangeResults) {
   }
 }
 
+// Samples are kept for every loop with keep_loops, for the chosen ones only with keep_loop, and the
+// kept loops are the same samples either way (dropping is after the solve).
+TEST(Sweep, OnlyTheChosenLoopsKeepTheirSamples) {
+  const Device device(WindshieldParams{}, ExcitationMode::kLongitudinal);
+  const std::vector<double> f = {0.3, 1.5, 6.0};
+  CharacterizationOptions all, chosen;
+  all.keep_loops = true;
+  chosen.keep_loop = {false, true, false, true};  // 2 x 3 conditions, amplitude-major; shorter is "no"
+  const auto a = Characterize(device, f, {1e-3, 3e-3}, all);
+  const auto b = Characterize(device, f, {1e-3, 3e-3}, chosen);
+  ASSERT_EQ(a.failures, 0);
+  ASSERT_EQ(b.failures, 0);
+  for (std::size_t i = 0; i < a.conditions.size(); ++i) {
+    const LoopResponse& full = a.conditions[i].response;
+    const LoopResponse& maybe = b.conditions[i].response;
+    EXPECT_FALSE(full.loop.force.empty());
+    EXPECT_EQ(maybe.metrics.k_storage, full.metrics.k_storage) << i;
+    if (i == 1 || i == 3) {
+      EXPECT_EQ(maybe.loop.force, full.loop.force) << i;
+      EXPECT_EQ(maybe.loop.displacement, full.loop.displacement) << i;
+    } else {
+      EXPECT_TRUE(maybe.loop.force.empty()) << i;
+      EXPECT_TRUE(maybe.time_s.empty()) << i;
+    }
+  }
+}
+
 TEST(SampledStroke, PeriodicSplineStrokeReproducesTheSinusoidLoop) {
   // A measured (sampled) stroke of one period, interpolated by a periodic cubic spline, gives the
   // sinusoid's loop: 512 samples per period put the spline error near 1e-9 of the stroke.

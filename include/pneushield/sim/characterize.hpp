@@ -22,6 +22,9 @@ struct CharacterizationOptions {
   SolverOptions solver;
   int threads = 1;
   bool keep_loops = false;  // otherwise loop samples are dropped after the metrics are taken
+  // Without keep_loops, the conditions (amplitude-major index) whose samples are kept all the same:
+  // the few loops a plot draws.
+  std::vector<bool> keep_loop;
   // Predict each orbit from the previous orbits and their slopes d z/d ln(f) (cubic Hermite; one
   // more sensitivity column per period): 1.1 instead of 1.6 periods per loop on the benchmark grid.
   // Cheap with the explicit integrator (a column is two more components of one system); with BDF
