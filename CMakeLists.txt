@@ -26,6 +26,10 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(GSL REQUIRED)
 # libcrypto (the provenance SHA-256) from its archive: the shared one costs ~4 ms of start-up on every run.
 set(OPENSSL_USE_STATIC_LIBS TRUE)
+if(OPENSSL_CRYPTO_LIBRARY AND NOT OPENSSL_CRYPTO_LIBRARY MATCHES "\\.a$")
+  unset(OPENSSL_CRYPTO_LIBRARY CACHE)  # a build folder configured when the shared one was used
+  unset(OPENSSL_SSL_LIBRARY CACHE)
+endif()
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 if(TARGET NLopt::nlopt_cxx)

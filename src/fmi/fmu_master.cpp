@@ -334,7 +334,11 @@ struct Fmu::Library {
   PNEUSHIELD_FMI2_FUNCTION(fmi2FreeFMUstate)
 #undef PNEUSHIELD_FMI2_FUNCTION
   ~Library() {
+#if !defined(__SANITIZE_ADDRESS__)
     if (handle) dlclose(handle);
+#endif
+    // Under AddressSanitizer the binary stays loaded: its static libstdc++ allocates an exception
+    // pool when loaded that dlclose cannot free, which LeakSanitizer would report at exit.
   }
 };
 

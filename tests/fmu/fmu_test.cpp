@@ -446,6 +446,9 @@ TEST(FmuErrors, BadUseReturnsErrorWithALoggedMessage) {
 }
 
 TEST(FmuBinary, LinksOnlyAgainstBaseSystemLibraries) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "a sanitizer build's FMU binary needs the sanitizer runtimes; the release build checks this";
+#endif
   const Exported& e = Shared();
   fmi::Fmu fmu(e.windshield_fmu);
   FILE* pipe = ::popen(("ldd " + fmu.BinaryPath().string() + " 2>&1").c_str(), "r");
