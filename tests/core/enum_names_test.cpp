@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "input_error_message.hpp"
 #include "pneushield/model/windshield.hpp"
 #include "pneushield/report/progress.hpp"
 #include "pneushield/sim/periodic_steady_state.hpp"
@@ -12,22 +13,13 @@ namespace {
 enum class Colour { kRed, kGreen, kBlue };
 constexpr EnumName<Colour> kColourNames[] = {{Colour::kRed, "red"}, {Colour::kGreen, "green"}};
 
-std::string Message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
-
 TEST(EnumNames, RoundTripAndErrorsListTheValidNames) {
   EXPECT_EQ(EnumFromString(kColourNames, "green", "colour"), Colour::kGreen);
   EXPECT_EQ(EnumToString(kColourNames, Colour::kRed), "red");
   EXPECT_EQ(EnumNameList(kColourNames), "red, green");
-  EXPECT_EQ(Message([] { EnumFromString(kColourNames, "Red", "colour"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { EnumFromString(kColourNames, "Red", "colour"); }),
             "unknown colour 'Red' (valid: red, green)");
-  EXPECT_EQ(Message([] { EnumFromString(kColourNames, "x", "colour", "paint.colour"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { EnumFromString(kColourNames, "x", "colour", "paint.colour"); }),
             "paint.colour = \"x\": unknown colour (valid: red, green)");
   // An enumerator missing from its table is a broken invariant.
   EXPECT_DEATH(EnumToString(kColourNames, Colour::kBlue), "internal check failed: .*missing from its name table");
@@ -38,7 +30,7 @@ TEST(EnumNames, ProjectEnumsRoundTrip) {
     EXPECT_EQ(ExcitationModeFromString(ToString(m)), m);
   for (PssMethod m : {PssMethod::kShooting, PssMethod::kCycling}) EXPECT_EQ(PssMethodFromString(ToString(m)), m);
   EXPECT_EQ(ProgressModeFromString("jsonl"), ProgressMode::kJsonLines);
-  EXPECT_EQ(Message([] { ProgressModeFromString("loud"); }), "unknown progress mode 'loud' (valid: auto, jsonl, quiet)");
+  EXPECT_EQ(testing::InputErrorMessage([] { ProgressModeFromString("loud"); }), "unknown progress mode 'loud' (valid: auto, jsonl, quiet)");
 }
 
 }  // namespace

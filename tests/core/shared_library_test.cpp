@@ -12,6 +12,7 @@
 #include "cli/cli_support.hpp"
 #include "fit/ceres_backend.hpp"
 #include "fmi/archive_libraries.hpp"
+#include "input_error_message.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
@@ -42,17 +43,8 @@ bool AnyContains(const std::set<std::string>& names, const std::string& part) {
 // Taken before main, so no test (in whatever order) has opened anything yet.
 const std::set<std::string> kLoadedAtStart = LoadedObjects();
 
-std::string Message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
-}
-
 TEST(SharedLibrary, MissingLibraryNamesItAndWhatNeedsIt) {
-  const std::string message = Message([] { SharedLibrary("libpneushield_no_such_library.so.7", "testing the loader"); });
+  const std::string message = testing::InputErrorMessage([] { SharedLibrary("libpneushield_no_such_library.so.7", "testing the loader"); });
   EXPECT_NE(message.find("cannot load libpneushield_no_such_library.so.7, which testing the loader needs"), std::string::npos)
       << message;
 }
@@ -62,7 +54,7 @@ TEST(SharedLibrary, ResolvesFunctionsAndNamesAMissingSymbol) {
   double (*cosine)(double) = nullptr;
   libm.Resolve(&cosine, "cos");
   EXPECT_EQ(cosine(0.5), std::cos(0.5));
-  const std::string message = Message([&] { libm.Symbol("pneushield_no_such_symbol"); });
+  const std::string message = testing::InputErrorMessage([&] { libm.Symbol("pneushield_no_such_symbol"); });
   EXPECT_NE(message.find("libm.so.6 (needed by testing the loader) does not define pneushield_no_such_symbol"),
             std::string::npos)
       << message;
@@ -70,7 +62,7 @@ TEST(SharedLibrary, ResolvesFunctionsAndNamesAMissingSymbol) {
 
 TEST(SharedLibrary, MissingModuleListsWhereItLooked) {
   const std::string message =
-      Message([] { FindPneushieldModule("no_such_module.so", "/nonexistent/build/no_such_module.so", "test: the module"); });
+      testing::InputErrorMessage([] { FindPneushieldModule("no_such_module.so", "/nonexistent/build/no_such_module.so", "test: the module"); });
   EXPECT_EQ(message.rfind("test: the module no_such_module.so is not installed (looked in ", 0), 0u) << message;
   // Next to the program, its ../lib/pneushield, the build path, the configured install folder.
   EXPECT_NE(message.find(", /nonexistent/build/no_such_module.so, "), std::string::npos) << message;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "input_error_message.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
@@ -27,15 +28,6 @@ constexpr double kMeasuredRelTolerance = 1e-3;
 
 nlohmann::json Row(double f, double k, double c) {
   return {{"frequency_Hz", f}, {"k_storage_N_per_m", k}, {"c_eq_Ns_per_m", c}};
-}
-
-std::string Message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no InputError)";
 }
 
 class TempDir {
@@ -118,7 +110,7 @@ TEST(DesignTarget, BandPointsOutsideTheTableAreDroppedNotExtrapolated) {
 TEST(DesignTarget, TableWithNoPointsInTheBandIsAnInputError) {
   const nlohmann::json section = {{"table", {Row(5.0, 1e6, 1e5), Row(10.0, 2e6, 1e5)}}};
   const DesignTarget t = ParseDesignTarget(section, "design.target");
-  EXPECT_EQ(Message([&] { EvaluateTarget(t, {0.001}, LogSpacedFrequencies(0.5, 3.0, 4), {}); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { EvaluateTarget(t, {0.001}, LogSpacedFrequencies(0.5, 3.0, 4), {}); }),
             "design.target.table: no target points in the band design.band_Hz = [0.5, 3] Hz (the target covers 5 "
             "to 10 Hz)");
 }
@@ -140,28 +132,28 @@ TEST(DesignTarget, TableAmplitudesSelectRowsWithinTolerance) {
   ASSERT_EQ(v.k_storage_N_per_m.size(), 4u);
   EXPECT_EQ(v.k_storage_N_per_m[v.index(0, 1)], 1e6);
   EXPECT_EQ(v.k_storage_N_per_m[v.index(1, 0)], 3e6);
-  EXPECT_EQ(Message([&] { EvaluateTarget(t, {0.002}, {1.0, 2.0}, {}); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { EvaluateTarget(t, {0.002}, {1.0, 2.0}, {}); }),
             "design.target.table: no target point within 15 % of design.amplitudes_m[0] = 0.002 m (target "
             "amplitudes: 0.00095, 0.003 m)");
 }
 
 TEST(DesignTarget, ParseErrorsNameTheKeyAndRule) {
-  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"maxwell", nlohmann::json::object()}},
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"maxwell", nlohmann::json::object()}},
                                            "design.target"); }),
             "design.target: must give exactly one of files, maxwell, table (got maxwell, table)");
-  EXPECT_EQ(Message([] { ParseDesignTarget(nlohmann::json::object(), "design.target"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseDesignTarget(nlohmann::json::object(), "design.target"); }),
             "design.target: must give exactly one of files, maxwell, table (got none)");
-  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {Row(1, -1, 1)}}}, "design.target"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseDesignTarget({{"table", {Row(1, -1, 1)}}}, "design.target"); }),
             "design.target.table[0].k_storage_N_per_m = -1: must be > 0");
-  EXPECT_EQ(Message([] { ParseDesignTarget({{"table", {{{"frequency_Hz", 1}, {"c_eq_Ns_per_m", 1}}}}}, "design.target"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseDesignTarget({{"table", {{{"frequency_Hz", 1}, {"c_eq_Ns_per_m", 1}}}}}, "design.target"); }),
             "design.target.table[0].k_storage_N_per_m: required key is missing");
-  EXPECT_THAT(Message([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"colour", 1}}, "design.target"); }),
+  EXPECT_THAT(testing::InputErrorMessage([] { ParseDesignTarget({{"table", {Row(1, 1, 1)}}, {"colour", 1}}, "design.target"); }),
               HasSubstr("design.target.colour: unknown key"));
   nlohmann::json mixed = {Row(1, 1, 1), Row(2, 1, 1)};
   mixed[0]["amplitude_m"] = 0.001;
-  EXPECT_EQ(Message([&] { ParseDesignTarget({{"table", mixed}}, "design.target"); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { ParseDesignTarget({{"table", mixed}}, "design.target"); }),
             "design.target.table: give amplitude_m in every row or in none");
-  EXPECT_EQ(Message([] { ParseDesignTarget({{"maxwell", {{"series_stiffness_N_per_m", -1}}}}, "design.target"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { ParseDesignTarget({{"maxwell", {{"series_stiffness_N_per_m", -1}}}}, "design.target"); }),
             "design.target.maxwell.series_stiffness_N_per_m = -1: must be > 0");
 }
 
@@ -210,7 +202,7 @@ TEST(DesignTarget, MeasuredFilesGoThroughTheLoopPipelineAndMatchByAmplitude) {
   EXPECT_NEAR(v.k_storage_N_per_m[0], 2e6, 2e6 * kMeasuredRelTolerance);
   EXPECT_NEAR(v.k_storage_N_per_m[1], std::sqrt(8.0) * 1e6, 3e6 * kMeasuredRelTolerance);  // log-log midpoint
   EXPECT_NEAR(v.c_eq_Ns_per_m[2], 5e4, 5e4 * kMeasuredRelTolerance);
-  EXPECT_THAT(Message([&] { ParseDesignTarget({{"files", {"none*.csv"}}}, "design.target", dir.path()); }),
+  EXPECT_THAT(testing::InputErrorMessage([&] { ParseDesignTarget({{"files", {"none*.csv"}}}, "design.target", dir.path()); }),
               HasSubstr("none*.csv"));
 }
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "input_error_message.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield {
@@ -15,15 +16,6 @@ namespace {
 
 std::vector<ExploreVariable> TwoContinuous() {
   return {{"orifice_diameter_m", 0.001, 0.003, false}, {"aux_volume_m3", 0.002, 0.008, false}};
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 // Stratum of u among n equal bins of [0, 1).
@@ -69,7 +61,7 @@ TEST(GridSampler, TooLargeGridIsRejected) {
   options.points_per_variable = 1000;
   std::vector<ExploreVariable> vars = TwoContinuous();
   vars.push_back({"main_volume_m3", 1e-4, 1e-3, false});
-  EXPECT_EQ(ErrorOf([&] { GenerateDesignPoints(vars, options); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { GenerateDesignPoints(vars, options); }),
             "explore.sampler.points_per_variable = 1000: a grid over 3 variables would exceed 10000000 points");
 }
 
@@ -171,12 +163,12 @@ TEST(SobolSampler, TooManyDimensionsIsAnInputError) {
   SamplerOptions options;
   options.type = SamplerType::kSobol;
   EXPECT_EQ(MaxSobolDimension(), 40);
-  EXPECT_EQ(ErrorOf([&] { SampleUnitCube(41, options); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { SampleUnitCube(41, options); }),
             "explore.sampler.type = \"sobol\": at most 40 variables (got 41)");
 }
 
 TEST(SamplerOptions, InvalidValuesNameKeyValueAndRule) {
-  EXPECT_EQ(ErrorOf([] { SamplerTypeFromString("random"); }),
+  EXPECT_EQ(testing::InputErrorMessage([] { SamplerTypeFromString("random"); }),
             "explore.sampler.type = \"random\": unknown sampler (valid: grid, latin_hypercube, sobol)");
   SamplerOptions options;
   options.type = SamplerType::kLatinHypercube;
@@ -192,11 +184,11 @@ TEST(SamplerOptions, InvalidValuesNameKeyValueAndRule) {
 
 TEST(SamplerBounds, InvalidBoundsNameTheVariable) {
   SamplerOptions options;
-  EXPECT_EQ(ErrorOf([&] { GenerateDesignPoints({{"aux_volume_m3", 0.008, 0.002, false}}, options); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { GenerateDesignPoints({{"aux_volume_m3", 0.008, 0.002, false}}, options); }),
             "explore.variables.aux_volume_m3 = [0.008, 0.002]: lower bound must not exceed the upper bound");
-  EXPECT_EQ(ErrorOf([&] { GenerateDesignPoints({{"subunit_count", 2.5, 6, true}}, options); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { GenerateDesignPoints({{"subunit_count", 2.5, 6, true}}, options); }),
             "explore.variables.subunit_count = [2.5, 6]: an integer variable takes integer bounds");
-  EXPECT_EQ(ErrorOf([&] { GenerateDesignPoints({}, options); }),
+  EXPECT_EQ(testing::InputErrorMessage([&] { GenerateDesignPoints({}, options); }),
             "explore.variables = {}: must name at least one design variable");
 }
 
