@@ -21,8 +21,6 @@ class SharedLibrary {
     *slot = reinterpret_cast<Pointer>(Symbol(symbol));
   }
 
-  const std::string& file() const { return file_; }
-
  private:
   void* handle_ = nullptr;
   std::string file_, purpose_;
