@@ -106,6 +106,8 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
     vehicle_job::AddComparisonRows(c, v, channels, vcrit, &comparison);
   }
 
+  std::vector<std::string> model_car_labels;  // the cars front to back, as the model indexes them
+  for (const vehicle_job::CarChannels& car : channels.cars) model_car_labels.push_back(car.label);
   // Files per variant.
   nlohmann::json variant_summaries = nlohmann::json::array();
   for (std::size_t v = 0; v < variants.size(); ++v) {
@@ -125,6 +127,10 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
     for (const CaseResult& c : cases)
       if (c.variant == static_cast<int>(v) && c.td.ok) vehicle_job::AddEn14363Rows(c.speed_km_h, c.td.en14363, &en14363);
     if (!en14363.rows.empty()) out.WriteTable(vs.folder + "en14363.csv", en14363);
+    Table oscillation = vehicle_job::OscillationTable();
+    for (const CaseResult& c : cases)
+      if (c.variant == static_cast<int>(v) && c.td.ok) vehicle_job::AddOscillationRows(c, model_car_labels, &oscillation);
+    if (!oscillation.rows.empty()) out.WriteTable(vs.folder + "oscillation.csv", oscillation);
     const vehicle_job::StabilityResult& st = stability[v];
     if (st.ran) {
       out.WriteTable(vs.folder + "stability.csv", vehicle_job::StabilityTable(st));
@@ -149,6 +155,7 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
       row.push_back(crit ? TableCell(*crit) : TableCell(std::string()));
     }
   }
+  vehicle_job::AddOscillationColumns(cases, variants, model_car_labels, &comparison);
   if (!variants[0].label.empty()) out.WriteTable("comparison.csv", comparison);
 
   vehicle_job::PlotVehicleResults(variants, cases, channels, &plots);

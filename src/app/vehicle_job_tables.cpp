@@ -134,6 +134,66 @@ void AddComparisonRows(const CaseResult& c, const VariantSetup& v, const TrainCh
     }
 }
 
+namespace {
+
+const std::vector<std::string>& OscillationColumns() {
+  static const std::vector<std::string> columns = {
+      "carbody_oscillation_f_Hz",     "carbody_oscillation_acc_amplitude_m_s2", "carbody_oscillation_amplitude_mm",
+      "wheelset_oscillation_amplitude_mm", "wheelset_lateral_max_mm",          "sigma_y_rms_max_kN",
+      "sigma_y_rms_limit_kN"};
+  return columns;
+}
+
+std::vector<TableCell> OscillationCells(const CarOscillation& o) {
+  return {Cell(o.f_Hz),
+          Cell(o.acc_amplitude_m_s2),
+          Cell(1e3 * o.displacement_amplitude_m),
+          Cell(1e3 * o.wheelset_amplitude_m),
+          Cell(1e3 * o.wheelset_max_m),
+          Cell(1e-3 * o.sigma_y_rms_max_N),
+          Cell(1e-3 * o.sigma_y_limit_N)};
+}
+
+}  // namespace
+
+Table OscillationTable() {
+  Table t;
+  t.columns = {"speed_km_h", "car"};
+  for (const auto& column : OscillationColumns()) t.columns.push_back(column);
+  return t;
+}
+
+void AddOscillationRows(const CaseResult& c, const std::vector<std::string>& car_labels, Table* table) {
+  for (const CarOscillation& o : c.td.oscillation) {
+    std::vector<TableCell> row = {c.speed_km_h, car_labels[static_cast<std::size_t>(o.car)]};
+    for (auto& cell : OscillationCells(o)) row.push_back(std::move(cell));
+    table->AddRow(row);
+  }
+}
+
+void AddOscillationColumns(const std::vector<CaseResult>& cases, const std::vector<VariantSetup>& variants,
+                           const std::vector<std::string>& car_labels, Table* comparison) {
+  bool any = false;
+  for (const CaseResult& c : cases) any = any || !c.td.oscillation.empty();
+  if (!any) return;
+  for (const auto& column : OscillationColumns()) comparison->columns.push_back(column);
+  const std::size_t width = OscillationColumns().size();
+  // Rows are variant, speed_km_h, car, direction, ...
+  for (auto& row : comparison->rows) {
+    const CarOscillation* found = nullptr;
+    if (std::get<std::string>(row[3]) == "lateral")
+      for (const CaseResult& c : cases)
+        if (variants[static_cast<std::size_t>(c.variant)].label == std::get<std::string>(row[0]) &&
+            c.speed_km_h == std::get<double>(row[1]))
+          for (const CarOscillation& o : c.td.oscillation)
+            if (car_labels[static_cast<std::size_t>(o.car)] == std::get<std::string>(row[2])) found = &o;
+    if (found)
+      for (auto& cell : OscillationCells(*found)) row.push_back(std::move(cell));
+    else
+      for (std::size_t i = 0; i < width; ++i) row.emplace_back(std::string());
+  }
+}
+
 Table HistoryTable(const TimeHistory& history) {
   Table h;
   h.columns = {"time_s"};

@@ -26,6 +26,14 @@ void AddCaseRows(const CaseResult& c, const AnalysisSpec& analysis, const TrainC
 void AddComparisonRows(const CaseResult& c, const VariantSetup& variant, const TrainChannels& channels,
                        const std::optional<double>& critical_speed_m_s, Table* comparison);
 
+// With nonlinear wheel-rail contacts, the car-body oscillation measures (CarOscillation): oscillation.csv
+// per variant, and the same columns appended to comparison.csv's lateral rows (empty on vertical rows).
+Table OscillationTable();
+void AddOscillationRows(const CaseResult& c, const std::vector<std::string>& car_labels, Table* table);
+// Appends the columns when some case has them; rows matched by variant, speed and car.
+void AddOscillationColumns(const std::vector<CaseResult>& cases, const std::vector<VariantSetup>& variants,
+                           const std::vector<std::string>& car_labels, Table* comparison);
+
 // time_s and one column per history column.
 Table HistoryTable(const TimeHistory& history);
 

@@ -11,6 +11,51 @@
 
 namespace pneushield::vehicle_job {
 
+std::vector<CarOscillation> CarOscillations(const vehicle::LinearTrainModel& model, const vehicle::TimeDomainResult& run,
+                                            const std::vector<En14363Row>& en14363, double sample_rate_Hz) {
+  std::vector<CarOscillation> cars;
+  if (run.wheel_rail.empty() || run.time_s.empty()) return cars;
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  constexpr double kWindow_s = 5.0;  // the ride's RMS window
+  const std::size_t window =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(kWindow_s * sample_rate_Hz)), 1, run.time_s.size());
+  for (int car = 0; car < static_cast<int>(model.car_labels.size()); ++car) {
+    CarOscillation o;
+    o.car = car;
+    vehicle::OutputRole floor;
+    floor.car = car;
+    floor.quantity = vehicle::OutputQuantity::kAcceleration;
+    floor.direction = vehicle::Axis::kY;
+    floor.position = vehicle::OutputPosition::kFloorCentre;
+    const int channel = model.FindOutput(floor);
+    if (channel >= 0) {
+      const std::vector<double>& acc = run.channels[static_cast<std::size_t>(channel)];
+      o.f_Hz = vehicle::DominantFrequency_Hz(acc, sample_rate_Hz, kCarbodyHuntingBandLo_Hz, kCarbodyHuntingBandHi_Hz);
+      const double lo = o.f_Hz - kOscillationHalfBand_Hz, hi = o.f_Hz + kOscillationHalfBand_Hz;
+      o.acc_amplitude_m_s2 = std::sqrt(2.0) * vehicle::MaxSlidingRms(vehicle::BandPass(acc, sample_rate_Hz, lo, hi), window);
+      o.displacement_amplitude_m = o.acc_amplitude_m_s2 / ((kTwoPi * o.f_Hz) * (kTwoPi * o.f_Hz));
+      for (std::size_t k = 0; k < run.wheel_rail.size(); ++k) {
+        const vehicle::WheelRailPort& port = model.wheel_rail[k];
+        if (port.body < 0 || model.bodies[static_cast<std::size_t>(port.body)].role.car != car) continue;
+        const std::vector<double>& y = run.wheel_rail[k].lateral_relative_m;
+        const double amplitude = std::sqrt(2.0) * vehicle::MaxSlidingRms(vehicle::BandPass(y, sample_rate_Hz, lo, hi), window);
+        double excursion = 0.0;
+        for (double v : y) excursion = std::max(excursion, std::abs(v));
+        o.wheelset_amplitude_m = std::isnan(o.wheelset_amplitude_m) ? amplitude : std::max(o.wheelset_amplitude_m, amplitude);
+        o.wheelset_max_m = std::isnan(o.wheelset_max_m) ? excursion : std::max(o.wheelset_max_m, excursion);
+      }
+    }
+    for (const En14363Row& row : en14363)
+      if (row.car == model.car_labels[static_cast<std::size_t>(car)] &&
+          (std::isnan(o.sigma_y_rms_max_N) || row.sigma_y_rms_N > o.sigma_y_rms_max_N)) {
+        o.sigma_y_rms_max_N = row.sigma_y_rms_N;
+        o.sigma_y_limit_N = row.sigma_y_limit_N;
+      }
+    cars.push_back(o);
+  }
+  return cars;
+}
+
 TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec& fd,
                              const vehicle::TrackSection& track_section, const vehicle::TrainParams& train,
                              const vehicle::LinearTrainModel& model) {
@@ -60,6 +105,7 @@ TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec
   for (const auto& s : r.subunits)
     for (double x : s.stroke_m) out.max_stroke_m = std::max(out.max_stroke_m, std::abs(x));
   out.en14363 = En14363Rows(train, model, r, td.sample_rate_Hz);
+  out.oscillation = CarOscillations(model, r, out.en14363, td.sample_rate_Hz);
   if (!r.wheel_rail.empty()) {
     const std::size_t lead = static_cast<std::size_t>(vehicle::LeadingWheelRailPort(model));
     out.guiding_wheelset = r.wheel_rail[lead].name;
