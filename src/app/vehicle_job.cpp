@@ -69,10 +69,22 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
     const vehicle::LinearTrainModel model = vehicle::BuildTrain(v.train, c.speed_km_h * kKmh);
     if (k == 0) channels = vehicle_job::ChannelsOf(model);
     const auto& fd = v.analysis.frequency_domain;
-    if (v.analysis.eigen.enabled) c.eigen = vehicle_job::Eigen(model);
-    if (fd.enabled)
+    using vehicle_job::Linearization;
+    const bool statistical_fd = fd.enabled && fd.linearization == Linearization::kStatistical;
+    const bool statistical_eigen = v.analysis.eigen.enabled && v.analysis.eigen.linearization == Linearization::kStatistical;
+    if (statistical_fd || statistical_eigen)
+      c.linearization = vehicle_job::Statistical(v.train, model, v.track, fd.f_min_Hz, fd.f_max_Hz, fd.df_Hz);
+    if (v.analysis.eigen.enabled) c.eigen = vehicle_job::Eigen(statistical_eigen ? c.linearization->eigen_model : model);
+    if (statistical_fd)
+      c.fd = vehicle_job::FrequencyDomainOf(c.linearization->frequency_model, v.track, fd.f_min_Hz, fd.f_max_Hz, fd.df_Hz,
+                                            vehicle::ResponseMethod::kModalLowRank);
+    else if (fd.enabled)
       c.fd = vehicle_job::FrequencyDomain(v.train, model, v.track, fd.f_min_Hz, fd.f_max_Hz, fd.df_Hz,
                                           fd.windshield_amplitude_m);
+    if (c.linearization) {
+      c.linearization->frequency_model = {};
+      c.linearization->eigen_model = {};
+    }
     if (v.analysis.time_domain.enabled)
       c.td = vehicle_job::RunTimeDomain(v.analysis.time_domain, fd, v.track, v.train, model);
     progress.Advance();
@@ -150,6 +162,15 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
     }
   }
   if (!variants[0].label.empty()) out.WriteTable("comparison.csv", comparison);
+  // Statistical linearisation: the converged amplitudes of every case that used it, and its status.
+  const Table linearization = vehicle_job::LinearizationTable(cases, variants);
+  if (!linearization.rows.empty()) out.WriteTable("linearization.csv", linearization);
+  for (const CaseResult& c : cases)
+    if (c.linearization && !c.linearization->converged) {
+      const std::string& label = variants[static_cast<std::size_t>(c.variant)].label;
+      notes.push_back("statistical linearisation, " + (label.empty() ? std::string() : label + ", ") +
+                      FormatNumber(c.speed_km_h) + " km/h: " + c.linearization->message);
+    }
 
   vehicle_job::PlotVehicleResults(variants, cases, channels, &plots);
   if (any_stability) {

@@ -2,6 +2,8 @@
 #include "pneushield/vehicle/describing_function.hpp"
 #include "pneushield/vehicle/frequency_response.hpp"
 
+#include <memory>
+
 #include "vehicle_job_analyses.hpp"
 #include "vehicle_job_channels.hpp"
 
@@ -58,6 +60,15 @@ std::optional<double> CriticalSpeed(const vehicle::TrainParams& params, double m
   return r.speed_m_s;
 }
 
+vehicle::InputPsd TrackInputPsd(const vehicle::TrackSection& track, double speed_m_s) {
+  const auto spectrum = std::make_shared<const vehicle::TrackSpectrum>(vehicle::MakeSpectrum(track));
+  std::vector<bool> used(3, false);
+  for (auto c : track.components) used[static_cast<std::size_t>(c)] = true;
+  return [spectrum, used, speed_m_s](vehicle::TrackComponent c, double f) {
+    return used[static_cast<std::size_t>(c)] ? spectrum->Temporal(c, f, speed_m_s) : 0.0;
+  };
+}
+
 // Frequency-domain ride through the vehicle module (modal, or direct where a describing function
 // replaces the windshield's small-signal law): G_y = sum_k |H_k|^2 G_k with each component's inputs
 // delayed behind the leading wheelset.
@@ -77,22 +88,21 @@ FrequencyDomainResult FrequencyDomain(const vehicle::TrainParams& params, const 
                            FormatNumber(*windshield_amplitude_m) + ": describing function: " + function.message);
     vehicle::ApplyDescribingFunction(function, &analysed);
   }
-  const vehicle::TrackSpectrum spectrum = vehicle::MakeSpectrum(track);
-  std::vector<bool> used(3, false);
-  for (auto c : track.components) used[static_cast<std::size_t>(c)] = true;
-  const double speed = model.speed_m_s;
-  const vehicle::InputPsd input_psd = [&](vehicle::TrackComponent c, double f) {
-    return used[static_cast<std::size_t>(c)] ? spectrum.Temporal(c, f, speed) : 0.0;
-  };
+  return FrequencyDomainOf(analysed, track, f_min_Hz, f_max_Hz, df_Hz, vehicle::ResponseMethod::kAuto);
+}
+
+FrequencyDomainResult FrequencyDomainOf(const vehicle::LinearTrainModel& analysed, const vehicle::TrackSection& track,
+                                        double f_min_Hz, double f_max_Hz, double df_Hz, vehicle::ResponseMethod method) {
+  const vehicle::InputPsd input_psd = TrackInputPsd(track, analysed.speed_m_s);
   std::vector<std::string> channels;
   std::vector<vehicle::RideDirection> directions;
-  for (const auto& output : model.outputs)
+  for (const auto& output : analysed.outputs)
     if (IsRideChannel(output) && output.acceleration_map.size() > 0) {
       channels.push_back(output.name);
       directions.push_back(DirectionOf(output.role));
     }
   const std::vector<double> grid = vehicle::FrequencyGrid(f_min_Hz, f_max_Hz, df_Hz);
-  const auto spectra = vehicle::ComputeResponseSpectra(analysed, channels, grid, input_psd);
+  const auto spectra = vehicle::ComputeResponseSpectra(analysed, channels, grid, input_psd, method);
   FrequencyDomainResult out;
   for (std::size_t c = 0; c < channels.size(); ++c) {
     const std::string& name = channels[c];
@@ -105,6 +115,16 @@ FrequencyDomainResult FrequencyDomain(const vehicle::TrainParams& params, const 
     out.psd[name] = vehicle::Spectrum{grid, std::move(psd)};
   }
   return out;
+}
+
+vehicle::StatisticalResult Statistical(const vehicle::TrainParams& params, const vehicle::LinearTrainModel& model,
+                                       const vehicle::TrackSection& track, double f_min_Hz, double f_max_Hz,
+                                       double df_Hz) {
+  vehicle::StatisticalOptions options;
+  options.f_min_Hz = f_min_Hz;
+  options.f_max_Hz = f_max_Hz;
+  options.df_Hz = df_Hz;
+  return vehicle::StatisticalLinearization(params, model, TrackInputPsd(track, model.speed_m_s), options);
 }
 
 }  // namespace pneushield::vehicle_job

@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "pneushield/vehicle/frequency_response.hpp"
 #include "pneushield/vehicle/linear_model.hpp"
+#include "pneushield/vehicle/statistical_linearization.hpp"
 #include "pneushield/vehicle/ride_index.hpp"
 #include "pneushield/vehicle/track.hpp"
 #include "pneushield/vehicle/train.hpp"
@@ -42,5 +44,14 @@ struct FrequencyDomainResult {
 FrequencyDomainResult FrequencyDomain(const vehicle::TrainParams& params, const vehicle::LinearTrainModel& model,
                                       const vehicle::TrackSection& track, double f_min_Hz, double f_max_Hz,
                                       double df_Hz, std::optional<double> windshield_amplitude_m);
+// The ride of a model as it is (its ports' describing functions included), by `method`.
+FrequencyDomainResult FrequencyDomainOf(const vehicle::LinearTrainModel& analysed, const vehicle::TrackSection& track,
+                                        double f_min_Hz, double f_max_Hz, double df_Hz, vehicle::ResponseMethod method);
+// The track's one-sided temporal PSD at speed V (the components the track does not list are 0).
+vehicle::InputPsd TrackInputPsd(const vehicle::TrackSection& track, double speed_m_s);
+// Statistical linearisation at the model's speed over the analysis grid (analysis.frequency_domain).
+vehicle::StatisticalResult Statistical(const vehicle::TrainParams& params, const vehicle::LinearTrainModel& model,
+                                       const vehicle::TrackSection& track, double f_min_Hz, double f_max_Hz,
+                                       double df_Hz);
 
 }  // namespace pneushield::vehicle_job

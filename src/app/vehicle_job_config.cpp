@@ -10,7 +10,23 @@
 #include "pneushield/vehicle/train_config.hpp"
 
 namespace pneushield::vehicle_job {
+
+std::string ToString(Linearization linearization) {
+  return linearization == Linearization::kStatistical ? "statistical" : "small_signal";
+}
+
 namespace {
+
+// `linearization`, written only when statistical: the resolved configs of runs without it stay as they were.
+template <typename S>
+KeySpec<S> LinearizationKey(Linearization S::*member, const std::string& description) {
+  KeySpec<S> k = EnumKey("linearization", member, {Linearization::kSmallSignal, Linearization::kStatistical},
+                         "linearization", description);
+  k.write = [member](const S& s, nlohmann::json& j) {
+    if (s.*member != Linearization::kSmallSignal) j["linearization"] = ToString(s.*member);
+  };
+  return k;
+}
 
 const KeyTable<AnalysisSpec>& AnalysisKeys() {
   using S = AnalysisSpec;
@@ -43,7 +59,11 @@ const KeyTable<EigenSpec>& EigenKeys() {
       {BoolKey("enabled", &S::enabled, "eigen.csv, least_damped.csv and the critical speed"),
        NumberKey("critical_speed_max_km_h", &S::critical_speed_max_km_h, "km/h",
                  Satisfies([](double v) { return v > 72.0; }, "must exceed the scan's start, 72 km/h"),
-                 "the critical-speed scan (from 72 km/h in 5 m/s steps, then bisection) stops here")});
+                 "the critical-speed scan (from 72 km/h in 5 m/s steps, then bisection) stops here"),
+       LinearizationKey(&S::linearization,
+                        "statistical: eigen.csv and least_damped.csv at the frequency domain's converged statistical "
+                        "linearisation of each speed (windshield subunits as Zener fits over 0.5-3 Hz); the critical "
+                        "speed stays small-signal")});
   return table;
 }
 
@@ -68,7 +88,11 @@ const KeyTable<FrequencyDomainSpec>& FrequencyDomainKeys() {
            .Allowed("must exceed f_min_Hz"),
        NumberKey("df_Hz", &S::df_Hz, "Hz", Positive(),
                  "grid step; a grid of more than 2e6 points over f_min_Hz..f_max_Hz is refused"),
-       std::move(amplitude)});
+       std::move(amplitude),
+       LinearizationKey(&S::linearization,
+                        "statistical: subunits at their describing function at sqrt(2) x RMS stroke, bilinear dampers "
+                        "at their equivalent damping, tabulated contact at its conicity at sqrt(2) x RMS lateral "
+                        "displacement, iterated to consistency (linearization.csv); needs windshield_amplitude_m = null")});
   return table;
 }
 
@@ -147,6 +171,10 @@ AnalysisSpec ParseAnalysis(const nlohmann::json& section) {
     // Rules on two keys, after the single-key ones.
     if (!(fd.f_max_Hz > fd.f_min_Hz)) f->Fail("f_max_Hz", fd.f_max_Hz, "must exceed f_min_Hz");
     if ((fd.f_max_Hz - fd.f_min_Hz) / fd.df_Hz > 2e6) f->Fail("df_Hz", fd.df_Hz, "more than 2e6 grid points");
+    // Statistical linearisation sets each subunit's amplitude from the response: a fixed one contradicts it.
+    if (fd.linearization == Linearization::kStatistical && fd.windshield_amplitude_m)
+      f->Fail("windshield_amplitude_m", *fd.windshield_amplitude_m,
+              "must be null with linearization \"statistical\" (the amplitudes come from the response)");
   }
   if (auto t = r.Object("time_domain")) a.time_domain = TimeDomainKeys().Parse(*t, a.time_domain);
   if (auto n = r.Object("nonlinear_stability")) {

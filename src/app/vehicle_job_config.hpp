@@ -16,15 +16,22 @@ namespace pneushield::vehicle_job {
 
 constexpr double kKmh = 1.0 / 3.6;  // m/s per km/h
 
+// How the linear analyses treat the nonlinear elements: at their small-signal slopes, or by statistical
+// linearisation at the amplitudes of the frequency-domain response (vehicle/statistical_linearization.hpp).
+enum class Linearization { kSmallSignal, kStatistical };
+std::string ToString(Linearization linearization);  // "small_signal", "statistical"
+
 struct EigenSpec {
   bool enabled = true;
   double critical_speed_max_km_h = 600.0;
+  Linearization linearization = Linearization::kSmallSignal;  // the critical speed stays small-signal
 };
 
 struct FrequencyDomainSpec {
   bool enabled = true;
   double f_min_Hz = 0.1, f_max_Hz = 40.0, df_Hz = 0.0025;
   std::optional<double> windshield_amplitude_m;  // empty: the small-signal linearisation
+  Linearization linearization = Linearization::kSmallSignal;  // statistical: windshield_amplitude_m is null
 };
 
 struct TimeDomainSpec {

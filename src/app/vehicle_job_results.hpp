@@ -3,6 +3,7 @@
 // and the plots to read.
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct CaseResult {
   FrequencyDomainResult fd;
   TimeDomainRide td;
   std::vector<TransmissibilityCurve> transmissibility;
+  // Statistical linearisation (either analysis asked for it): its amplitudes and status; the models are
+  // dropped once the analyses have used them.
+  std::optional<vehicle::StatisticalResult> linearization;
 };
 
 // The ratios of every bogie and direction, frequency domain then time domain, where both spectra exist.

@@ -24,6 +24,10 @@ nlohmann::json VariantSummary(const VariantSetup& vs, int index, const std::vect
                       {"vertical_td_max", Lookup(c.td.sperling_max, car.floor_centre_vertical)}};
     }
     e["sperling_centre"] = w;
+    if (c.linearization)
+      e["linearization"] = {{"converged", c.linearization->converged}, {"iterations", c.linearization->iterations},
+                            {"max_relative_change", c.linearization->max_relative_change},
+                            {"message", c.linearization->message}};
     if (vs.analysis.time_domain.enabled) {
       e["time_domain"] = {{"ok", c.td.ok}, {"message", c.td.message}, {"wall_time_s", c.td.wall_s}, {"steps", c.td.steps},
                           {"max_subunit_stroke_m", c.td.max_stroke_m}};

@@ -146,4 +146,31 @@ Table HistoryTable(const TimeHistory& history) {
   return h;
 }
 
+Table LinearizationTable(const std::vector<CaseResult>& cases, const std::vector<VariantSetup>& variants) {
+  Table t;
+  t.columns = {"variant", "speed_km_h", "iterations", "converged", "element", "quantity", "value", "unit"};
+  for (const CaseResult& c : cases) {
+    if (!c.linearization) continue;
+    const vehicle::StatisticalResult& r = *c.linearization;
+    const std::string& label = variants[static_cast<std::size_t>(c.variant)].label;
+    auto row = [&](const std::string& element, const std::string& quantity, double value, const std::string& unit) {
+      t.AddRow({label, c.speed_km_h, static_cast<double>(r.iterations), std::string(r.converged ? "true" : "false"),
+                element, quantity, Cell(value), unit});
+    };
+    for (const auto& u : r.subunits) {
+      row(u.port, "stroke_sigma", u.stroke_sigma_m, "m");
+      row(u.port, "stroke_amplitude", u.amplitude_m, "m");
+    }
+    for (const auto& d : r.dampers) {
+      row(d.port, "velocity_sigma", d.velocity_sigma_m_per_s, "m/s");
+      row(d.port, "equivalent_damping", d.equivalent_damping_Ns_per_m, "N s/m");
+    }
+    for (const auto& w : r.wheelsets) {
+      row(w.body, "lateral_sigma", w.lateral_sigma_m, "m");
+      row(w.body, "conicity", w.conicity, "-");
+    }
+  }
+  return t;
+}
+
 }  // namespace pneushield::vehicle_job

@@ -28,5 +28,8 @@ void AddComparisonRows(const CaseResult& c, const VariantSetup& variant, const T
 
 // time_s and one column per history column.
 Table HistoryTable(const TimeHistory& history);
+// linearization.csv: per variant and speed with statistical linearisation, one row per element and
+// quantity (subunit stroke sigma and amplitude, damper velocity sigma and c_eq, wheelset sigma and conicity).
+Table LinearizationTable(const std::vector<CaseResult>& cases, const std::vector<VariantSetup>& variants);
 
 }  // namespace pneushield::vehicle_job

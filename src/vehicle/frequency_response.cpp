@@ -1,6 +1,8 @@
 #include "pneushield/vehicle/frequency_response.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "pneushield/core/error.hpp"
@@ -34,7 +36,25 @@ struct ModalBlock {
   bool has_d1[kComponents] = {false, false, false};
   bool excited[kComponents] = {false, false, false};
   bool has_w1[kComponents] = {false, false, false};
+  // Low-rank path: the block's share of the generalized deflections s (s_count of them from s_offset),
+  // their rows among `outputs`, the force inputs' modal (or fallback) matrix and the outputs'
+  // feed-through of them; ot: rows j + s_count*l of cs diag(.) wf flattened, for T_ss in one product.
+  int s_offset = 0, s_count = 0;
+  std::vector<int> s_rows;
+  Eigen::MatrixXcd wf, ot;
+  Eigen::MatrixXd bf, df;
 };
+
+// The generalized deflections of the describing-function ports within one block: an orthonormal basis
+// (in the block's DOF order) of the span of their rows.
+struct DeflectionBasis {
+  std::vector<int> dofs;
+  int offset = 0;
+  Eigen::MatrixXd u;  // nb x r_b
+};
+
+// Below this share of a block's largest singular value a direction of the ports' deflections is round-off.
+constexpr double kRankTolerance = 1e-12;
 
 }  // namespace
 
@@ -47,6 +67,65 @@ struct FrequencyResponse::Impl {
   Eigen::VectorXd delay;                // m
   Eigen::MatrixXd imk[kComponents], iamk[kComponents];
   std::vector<ModalBlock> blocks;
+  // Low-rank path: outputs [0, ny_user) are the caller's, then `rank` generalized deflections s; the
+  // ports' deflections d_p = coef.col(p) . s, their forces -D(f) s with D = sum_p k_p(f) coef_p coef_p^T.
+  bool low_rank = false;
+  int ny_user = 0, rank = 0;
+  std::vector<std::function<Cd(double)>> port_stiffness;
+  std::vector<Eigen::MatrixXd> port_outer;  // coef_p coef_p^T
+  std::vector<DeflectionBasis> bases;
+
+  // The model without the describing-function ports, with the generalized deflections s as outputs
+  // after the caller's: per decoupled block, an orthonormal basis of the ports' deflection rows.
+  void InitLowRank(const LinearTrainModel& full, const std::vector<int>& selected) {
+    model = full;
+    model.ports.clear();
+    std::vector<const Port*> ports;
+    for (const Port& p : full.ports) {
+      if (p.dynamic_stiffness) ports.push_back(&p);
+      else model.ports.push_back(p);
+    }
+    outputs = selected;
+    ny_user = static_cast<int>(selected.size());
+    const int n = model.DofCount(), np = static_cast<int>(ports.size());
+    std::vector<Eigen::MatrixXd> coef_of;
+    for (const StateBlock& sb : DecoupledBlocks(model)) {
+      const int nb = static_cast<int>(sb.dofs.size());
+      Eigen::MatrixXd ab(nb, np);
+      for (int p = 0; p < np; ++p)
+        for (int i = 0; i < nb; ++i) ab(i, p) = ports[p]->a(sb.dofs[i]);
+      if (ab.isZero(0.0)) continue;
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(ab, Eigen::ComputeThinU);
+      const Eigen::VectorXd& sv = svd.singularValues();
+      int rb = 0;
+      while (rb < sv.size() && sv(rb) > kRankTolerance * sv(0)) ++rb;
+      DeflectionBasis basis{sb.dofs, rank, svd.matrixU().leftCols(rb)};
+      coef_of.push_back(basis.u.transpose() * ab);
+      for (int j = 0; j < rb; ++j) {
+        OutputChannel ch;
+        ch.name = "deflection." + std::to_string(rank + j);
+        ch.unit = "m";
+        ch.displacement_map = Eigen::RowVectorXd::Zero(n);
+        for (int i = 0; i < nb; ++i) ch.displacement_map(sb.dofs[i]) = basis.u(i, j);
+        outputs.push_back(static_cast<int>(model.outputs.size()));
+        model.outputs.push_back(std::move(ch));
+      }
+      rank += rb;
+      bases.push_back(std::move(basis));
+    }
+    Eigen::MatrixXd coef(rank, np);
+    for (std::size_t b = 0; b < bases.size(); ++b) coef.middleRows(bases[b].offset, coef_of[b].rows()) = coef_of[b];
+    for (int p = 0; p < np; ++p) {
+      port_stiffness.push_back(ports[p]->dynamic_stiffness);
+      port_outer.push_back(coef.col(p) * coef.col(p).transpose());
+    }
+  }
+
+  Eigen::MatrixXcd PortMatrix(double f) const {
+    Eigen::MatrixXcd d = Eigen::MatrixXcd::Zero(rank, rank);
+    for (std::size_t p = 0; p < port_stiffness.size(); ++p) d += port_stiffness[p](f) * port_outer[p].cast<Cd>();
+    return d;
+  }
 
   Eigen::MatrixXd Columns(const Eigen::MatrixXd& x, int k) const {
     Eigen::MatrixXd out(x.rows(), inputs_of[k].size());
@@ -113,6 +192,31 @@ struct FrequencyResponse::Impl {
         }
         mb.has_d1[k] = !mb.d1k[k].isZero(0.0);
       }
+      if (low_rank) {
+        for (const DeflectionBasis& basis : bases) {
+          if (basis.dofs != sb.dofs) continue;
+          const int rb = static_cast<int>(basis.u.cols());
+          mb.s_offset = basis.offset;
+          mb.s_count = rb;
+          for (int j = 0; j < rb; ++j) {
+            const auto it = std::find(mb.outputs.begin(), mb.outputs.end(), ny_user + basis.offset + j);
+            PNEUSHIELD_CHECK(it != mb.outputs.end()) << "deflection " << j << " outside its block";
+            mb.s_rows.push_back(static_cast<int>(it - mb.outputs.begin()));
+          }
+          // Forces f on s enter as M q'' = ... + U f: v' += M^-1 U f.
+          const Eigen::MatrixXd minv_u = sb.model.M.ldlt().solve(basis.u);
+          mb.bf = Eigen::MatrixXd::Zero(N, rb);
+          mb.bf.middleRows(nb, nb) = minv_u;
+          mb.df = ab * minv_u;
+          if (mb.modal) {
+            mb.wf = lu.solve(mb.bf.cast<Cd>());
+            mb.ot.resize(rb * rb, N);
+            for (int j = 0; j < rb; ++j)
+              for (int l = 0; l < rb; ++l)
+                mb.ot.row(j + rb * l) = mb.cv.row(mb.s_rows[j]).cwiseProduct(mb.wf.col(l).transpose());
+          }
+        }
+      }
       blocks.push_back(std::move(mb));
     }
   }
@@ -146,8 +250,172 @@ struct FrequencyResponse::Impl {
     return (disp.cast<Cd>() - (w * w) * acc.cast<Cd>()) * q + (im - (w * w) * iam).cast<Cd>();
   }
 
+  // Open-loop transfer of the model without the ports to the outputs and s (h), and of the forces on s
+  // (tf); then s = (I + T_ss D)^-1 s_open and y = y_open - T_ys D s.
+  Eigen::MatrixXcd LowRankTransfer(double f) const {
+    const double w = 2.0 * M_PI * f;
+    const Cd jw(0.0, w);
+    const int ny_all = static_cast<int>(outputs.size());
+    Eigen::MatrixXcd h = (im - (w * w) * iam).cast<Cd>();
+    Eigen::MatrixXcd tf = Eigen::MatrixXcd::Zero(ny_all, rank);
+    for (const ModalBlock& b : blocks) {
+      const Eigen::MatrixXcd hb = BlockTransfer(b, w);
+      for (std::size_t r = 0; r < b.outputs.size(); ++r) h.row(b.outputs[r]) += hb.row(r);
+      if (b.s_count == 0) continue;
+      Eigen::MatrixXcd tb;
+      if (b.modal) {
+        Eigen::MatrixXcd beta = b.wf;
+        for (int r = 0; r < beta.rows(); ++r) beta.row(r) /= (jw - b.lambda(r));
+        tb = b.cv * beta + b.df.cast<Cd>();
+      } else {
+        Eigen::MatrixXcd z = -b.a.cast<Cd>();
+        z.diagonal().array() += jw;
+        tb = b.cy.cast<Cd>() * z.partialPivLu().solve(b.bf.cast<Cd>().eval()) + b.df.cast<Cd>();
+      }
+      for (std::size_t r = 0; r < b.outputs.size(); ++r) tf.row(b.outputs[r]).segment(b.s_offset, b.s_count) = tb.row(r);
+    }
+    const Eigen::MatrixXcd d = PortMatrix(f);
+    Eigen::MatrixXcd m = tf.bottomRows(rank) * d;
+    m.diagonal().array() += 1.0;
+    const Eigen::MatrixXcd s = m.partialPivLu().solve(h.bottomRows(rank));
+    return h.topRows(ny_user) - tf.topRows(ny_user) * (d * s);
+  }
+
+  // Spectra of the low-rank path. Every block modal: chunks of frequencies as the modal path, with the
+  // forces on s from one r x r solve per frequency folded into the modal amplitudes before the output
+  // products; otherwise one LowRankTransfer per frequency.
+  ResponseSpectra LowRankSpectra(const std::vector<double>& f, const InputPsd& input_psd) const {
+    const int nf = static_cast<int>(f.size()), ny_all = static_cast<int>(outputs.size());
+    ResponseSpectra out;
+    out.frequency_Hz = f;
+    out.method = method;
+    for (int o = 0; o < ny_user; ++o) {
+      out.outputs.push_back(model.outputs[outputs[o]].name);
+      out.units.push_back(model.outputs[outputs[o]].unit);
+    }
+    out.psd = Eigen::MatrixXd::Zero(nf, ny_user);
+    bool all_modal = true;
+    for (const ModalBlock& b : blocks) all_modal = all_modal && b.modal;
+    if (!all_modal) {
+      for (int c = 0; c < nf; ++c) {
+        const double w = 2.0 * M_PI * f[c];
+        const Eigen::MatrixXcd h = Transfer(f[c]);
+        Eigen::MatrixXcd hk = Eigen::MatrixXcd::Zero(ny_user, kComponents);
+        for (int i = 0; i < h.cols(); ++i)
+          hk.col(static_cast<int>(model.inputs[i].component)) += h.col(i) * std::exp(Cd(0.0, -w * delay(i)));
+        for (int k = 0; k < kComponents; ++k) {
+          const double g = input_psd(static_cast<TrackComponent>(k), f[c]);
+          if (g != 0.0) out.psd.row(c) += (hk.col(k).cwiseAbs2() * g).transpose();
+        }
+      }
+      for (int o = 0; o < ny_user; ++o) out.rms.push_back(TrapezoidRms(f, out.psd.col(o)));
+      return out;
+    }
+    std::vector<Eigen::MatrixXcd> resolvent(blocks.size()), beta(blocks.size());
+    std::vector<Eigen::MatrixXcd> d(kChunk);
+    std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> lu(kChunk);
+    Eigen::MatrixXcd e2, h, hb, t, s_open(rank, kChunk), forces(rank, kChunk), tss(rank, rank);
+    for (int c0 = 0; c0 < nf; c0 += kChunk) {
+      const int nc = std::min(kChunk, nf - c0);
+      Eigen::RowVectorXd w(nc);
+      for (int c = 0; c < nc; ++c) w(c) = 2.0 * M_PI * f[c0 + c];
+      const Eigen::RowVectorXcd jw = Eigen::RowVectorXcd(w.cast<Cd>()) * Cd(0.0, 1.0);
+      for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+        const ModalBlock& b = blocks[bi];
+        const Eigen::ArrayXd re = -b.lambda.real().array(), li = b.lambda.imag().array();
+        Eigen::MatrixXcd& r = resolvent[bi];
+        r.resize(b.lambda.size(), nc);
+        for (int c = 0; c < nc; ++c) {
+          const Eigen::ArrayXd imag = w(c) - li;
+          const Eigen::ArrayXd inv = (re.square() + imag.square()).inverse();
+          r.col(c).real() = (re * inv).matrix();
+          r.col(c).imag() = (-imag * inv).matrix();
+        }
+      }
+      // Per frequency: D(f), T_ss (block diagonal) and the LU of I + T_ss D, shared by the components.
+      std::vector<Eigen::MatrixXcd> tss_blocks(blocks.size());
+      for (std::size_t bi = 0; bi < blocks.size(); ++bi)
+        if (blocks[bi].s_count > 0) tss_blocks[bi] = blocks[bi].ot * resolvent[bi];
+      for (int c = 0; c < nc; ++c) {
+        d[c] = PortMatrix(f[c0 + c]);
+        tss.setZero();
+        for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+          const ModalBlock& b = blocks[bi];
+          for (int j = 0; j < b.s_count; ++j)
+            for (int l = 0; l < b.s_count; ++l)
+              tss(b.s_offset + j, b.s_offset + l) = tss_blocks[bi](j + b.s_count * l, c) + b.df(b.s_rows[j], l);
+        }
+        Eigen::MatrixXcd m = tss * d[c];
+        m.diagonal().array() += 1.0;
+        lu[c].compute(m);
+      }
+      for (int k = 0; k < kComponents; ++k) {
+        const auto& idx = inputs_of[k];
+        if (idx.empty()) continue;
+        Eigen::RowVectorXd g(nc);
+        for (int c = 0; c < nc; ++c) g(c) = input_psd(static_cast<TrackComponent>(k), f[c0 + c]);
+        if (g.isZero(0.0)) continue;
+        const int mk = static_cast<int>(idx.size());
+        e2.resize(2 * mk, nc);
+        for (int j = 0; j < mk; ++j)
+          for (int c = 0; c < nc; ++c) {
+            const Cd v = std::polar(1.0, -w(c) * delay(idx[j]));
+            e2(j, c) = v;
+            e2(mk + j, c) = jw(c) * v;
+          }
+        const auto e = e2.topRows(mk);
+        h.resize(ny_all, nc);
+        h.noalias() = imk[k].cast<Cd>() * e;
+        hb.resize(ny_all, nc);
+        hb.noalias() = iamk[k].cast<Cd>() * e;
+        for (int c = 0; c < nc; ++c) h.col(c) -= (w(c) * w(c)) * hb.col(c);
+        // Open-loop modal amplitudes and s.
+        s_open.leftCols(nc) = h.bottomRows(rank);
+        for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+          const ModalBlock& b = blocks[bi];
+          beta[bi].setZero(b.lambda.size(), nc);
+          if (b.excited[k]) {
+            beta[bi].noalias() = b.wt[k] * e;
+            beta[bi].array() *= resolvent[bi].array();
+          }
+          if (b.s_count == 0 || !b.excited[k]) continue;
+          for (int j = 0; j < b.s_count; ++j) {
+            const int r = b.s_rows[j];
+            Eigen::RowVectorXcd row = b.cv.row(r) * beta[bi] + b.dt[k].row(r) * e;
+            if (b.has_d1[k]) row.noalias() += b.d1k[k].row(r).cast<Cd>() * e2.bottomRows(mk);
+            s_open.row(b.s_offset + j).head(nc) += row;
+          }
+        }
+        for (int c = 0; c < nc; ++c) forces.col(c) = -(d[c] * lu[c].solve(s_open.col(c)));
+        for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
+          const ModalBlock& b = blocks[bi];
+          if (!b.excited[k] && b.s_count == 0) continue;
+          const auto fb = forces.block(b.s_offset, 0, b.s_count, nc);
+          if (b.s_count > 0) {
+            t.resize(b.lambda.size(), nc);
+            t.noalias() = b.wf * fb;
+            beta[bi].array() += t.array() * resolvent[bi].array();
+          }
+          hb.resize(b.outputs.size(), nc);
+          hb.noalias() = b.cv * beta[bi];
+          if (b.excited[k]) {
+            hb.noalias() += b.dt[k] * e;
+            if (b.has_d1[k]) hb.noalias() += b.d1k[k].cast<Cd>() * e2.bottomRows(mk);
+          }
+          if (b.s_count > 0) hb.noalias() += b.df.cast<Cd>() * fb;
+          for (std::size_t r = 0; r < b.outputs.size(); ++r) h.row(b.outputs[r]) += hb.row(r);
+        }
+        out.psd.middleRows(c0, nc) +=
+            (h.topRows(ny_user).cwiseAbs2().array().rowwise() * g.array()).matrix().transpose();
+      }
+    }
+    for (int o = 0; o < ny_user; ++o) out.rms.push_back(TrapezoidRms(f, out.psd.col(o)));
+    return out;
+  }
+
   Eigen::MatrixXcd Transfer(double f) const {
     const double w = 2.0 * M_PI * f;
+    if (low_rank) return LowRankTransfer(f);
     if (method == ResponseMethod::kDirect) return DirectTransfer(w);
     Eigen::MatrixXcd h = (im - (w * w) * iam).cast<Cd>();
     for (const ModalBlock& b : blocks) {
@@ -178,11 +446,21 @@ FrequencyResponse::FrequencyResponse(const LinearTrainModel& model, const std::v
                                      ResponseMethod method)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.model = model;
-  s.outputs = outputs;
-  const int n = model.DofCount(), m = model.InputCount(), ny = static_cast<int>(outputs.size());
-  bool describing = false;
-  for (const Port& p : model.ports) describing = describing || static_cast<bool>(p.dynamic_stiffness);
+  bool describing = false, describing_input = false;
+  for (const Port& p : model.ports) {
+    describing = describing || static_cast<bool>(p.dynamic_stiffness);
+    describing_input = describing_input || (p.dynamic_stiffness && !p.g.isZero(0.0));
+  }
+  if (method == ResponseMethod::kModalLowRank)
+    method = !describing ? ResponseMethod::kModal : describing_input ? ResponseMethod::kDirect : method;
+  if (method == ResponseMethod::kModalLowRank) {
+    s.low_rank = true;
+    s.InitLowRank(model, outputs);
+  } else {
+    s.model = model;
+    s.outputs = outputs;
+  }
+  const int n = s.model.DofCount(), m = s.model.InputCount(), ny = static_cast<int>(s.outputs.size());
   s.method = method == ResponseMethod::kAuto ? (describing ? ResponseMethod::kDirect : ResponseMethod::kModal) : method;
   PNEUSHIELD_CHECK(!(s.method == ResponseMethod::kModal && describing))
       << "the modal path cannot use ports' describing functions";
@@ -191,8 +469,8 @@ FrequencyResponse::FrequencyResponse(const LinearTrainModel& model, const std::v
   s.im = Eigen::MatrixXd::Zero(ny, m);
   s.iam = Eigen::MatrixXd::Zero(ny, m);
   for (int o = 0; o < ny; ++o) {
-    PNEUSHIELD_CHECK(outputs[o] >= 0 && outputs[o] < static_cast<int>(model.outputs.size())) << "output " << outputs[o];
-    const OutputChannel& ch = model.outputs[outputs[o]];
+    PNEUSHIELD_CHECK(s.outputs[o] >= 0 && s.outputs[o] < static_cast<int>(s.model.outputs.size())) << "output " << s.outputs[o];
+    const OutputChannel& ch = s.model.outputs[s.outputs[o]];
     if (ch.acceleration_map.size()) s.acc.row(o) = ch.acceleration_map;
     if (ch.displacement_map.size()) s.disp.row(o) = ch.displacement_map;
     if (ch.input_map.size()) s.im.row(o) = ch.input_map;
@@ -200,14 +478,14 @@ FrequencyResponse::FrequencyResponse(const LinearTrainModel& model, const std::v
   }
   s.delay.resize(m);
   for (int i = 0; i < m; ++i) {
-    s.delay(i) = model.InputDelay(i);
-    s.inputs_of[static_cast<int>(model.inputs[i].component)].push_back(i);
+    s.delay(i) = s.model.InputDelay(i);
+    s.inputs_of[static_cast<int>(s.model.inputs[i].component)].push_back(i);
   }
   for (int k = 0; k < kComponents; ++k) {
     s.imk[k] = s.Columns(s.im, k);
     s.iamk[k] = s.Columns(s.iam, k);
   }
-  if (s.method == ResponseMethod::kModal) s.BuildModal();
+  if (s.method == ResponseMethod::kModal || s.low_rank) s.BuildModal();
 }
 
 FrequencyResponse::~FrequencyResponse() = default;
@@ -230,6 +508,7 @@ Eigen::MatrixXcd FrequencyResponse::ComponentTransfer(double f) const {
 
 ResponseSpectra FrequencyResponse::Spectra(const std::vector<double>& f, const InputPsd& input_psd) const {
   const Impl& s = *impl_;
+  if (s.low_rank) return s.LowRankSpectra(f, input_psd);
   const int ny = static_cast<int>(s.outputs.size()), nf = static_cast<int>(f.size());
   ResponseSpectra out;
   out.frequency_Hz = f;

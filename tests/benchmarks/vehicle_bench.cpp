@@ -1,11 +1,13 @@
 // Vehicle analyses: response spectra for 4 speeds x 3 inter-car variants over 0.1-40 Hz at 0.0025 Hz
-// (8 outputs), and one critical-speed search (scan + bisection to 600 km/h).
+// (8 outputs), one critical-speed search (scan + bisection to 600 km/h), and one quasi-linear
+// frequency-domain evaluation at a converged statistical linearisation (target <= 50 ms).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "pneushield/vehicle/eigen_analysis.hpp"
 #include "pneushield/vehicle/frequency_response.hpp"
+#include "pneushield/vehicle/statistical_linearization.hpp"
 #include "pneushield/vehicle/train.hpp"
 
 namespace pneushield::vehicle {
@@ -57,9 +59,36 @@ void BM_ModesOneSpeed(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ComputeModes(m).modes.size());
 }
 
+// The sizing-example windshield, bilinear yaw dampers, conicity 0.05, 300 km/h: the floor centres' ax, ay, az
+// of the three cars over 0.1-40 Hz at 0.0025 Hz, the 24 subunits at their own describing functions (the
+// low-rank modal path). The linearisation is converged once, outside the timing.
+void BM_QuasiLinearFrequencyDomain(benchmark::State& state) {
+  TrainParams p;
+  p.intercar.element = IntercarElement::kWindshield;
+  p.intercar.windshield.subunit = SubunitParams{};
+  p.secondary.yaw_damper.law = DamperLaw::kBilinear;
+  p.contact.conicity = 0.05;
+  const LinearTrainModel model = BuildTrain(p, 300 / 3.6);
+  const StatisticalResult r = StatisticalLinearization(p, model, TrackPsd, StatisticalOptions{});
+  std::vector<int> outputs;
+  for (int i = 0; i < static_cast<int>(model.outputs.size()); ++i)
+    if (model.outputs[i].role.position == OutputPosition::kFloorCentre &&
+        model.outputs[i].role.quantity == OutputQuantity::kAcceleration)
+      outputs.push_back(i);
+  const std::vector<double> grid = FrequencyGrid(0.1, 40.0, 0.0025);
+  for (auto _ : state) {
+    const ResponseSpectra s =
+        FrequencyResponse(r.frequency_model, outputs, ResponseMethod::kModalLowRank).Spectra(grid, TrackPsd);
+    benchmark::DoNotOptimize(s.rms[0]);
+  }
+  state.counters["frequencies"] = static_cast<double>(grid.size());
+  state.counters["iterations_to_converge"] = r.iterations;
+}
+
 BENCHMARK(BM_SpectraFourSpeedsThreeVariants)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_CriticalSpeed)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ModesOneSpeed)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QuasiLinearFrequencyDomain)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pneushield::vehicle

@@ -4,7 +4,9 @@
 // with tau_j the delay of wheelset j behind the leading one. Two paths: modal (eigendecomposition of each
 // decoupled block's first-order system, reused over all frequencies; delays applied as dense products over
 // frequency chunks) and direct (Z(w) q = (F0 + jw F1) u with the ports' dynamic stiffness, one dense LU per
-// frequency). Ports with a `dynamic_stiffness` (describing function) need the direct path.
+// frequency). Ports with a `dynamic_stiffness` (describing function) need the direct path, or the modal
+// low-rank path: the model without them modal, their forces a correction of rank r (the dimension of
+// their deflections' span, 3 per joint for a windshield's subunits), one r x r solve per frequency.
 #include <Eigen/Dense>
 #include <complex>
 #include <functional>
@@ -22,7 +24,9 @@ using InputPsd = std::function<double(TrackComponent component, double frequency
 // f_min, f_min + df, ..., up to f_max (included when on the grid to 1e-9 df).
 std::vector<double> FrequencyGrid(double f_min_Hz, double f_max_Hz, double df_Hz);
 
-enum class ResponseMethod { kAuto, kModal, kDirect };  // auto: modal unless a port has dynamic_stiffness
+// auto: modal unless a port has dynamic_stiffness (then direct). kModalLowRank: as modal without such ports;
+// with them, it needs their deflections free of track inputs (else direct).
+enum class ResponseMethod { kAuto, kModal, kDirect, kModalLowRank };
 
 struct ResponseSpectra {
   std::vector<double> frequency_Hz;
