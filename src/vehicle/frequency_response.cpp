@@ -122,8 +122,16 @@ struct FrequencyResponse::Impl {
   }
 
   Eigen::MatrixXcd PortMatrix(double f) const {
-    Eigen::MatrixXcd d = Eigen::MatrixXcd::Zero(rank, rank);
-    for (std::size_t p = 0; p < port_stiffness.size(); ++p) d += port_stiffness[p](f) * port_outer[p].cast<Cd>();
+    // Re and Im apart: real outer products, no complex temporaries per port.
+    Eigen::MatrixXd re = Eigen::MatrixXd::Zero(rank, rank), im_part = Eigen::MatrixXd::Zero(rank, rank);
+    for (std::size_t p = 0; p < port_stiffness.size(); ++p) {
+      const Cd k = port_stiffness[p](f);
+      re.noalias() += k.real() * port_outer[p];
+      im_part.noalias() += k.imag() * port_outer[p];
+    }
+    Eigen::MatrixXcd d(rank, rank);
+    d.real() = re;
+    d.imag() = im_part;
     return d;
   }
 

@@ -99,13 +99,13 @@ TEST(StatisticalLinearization, ForcedAmplitudeEqualsTheWindshieldAmplitudePath) 
   }
 }
 
-// The check case: the sizing-example windshield (twelve subunits per joint), bilinear yaw dampers,
-// conicity 0.05, German high track, 300 km/h.
-TrainParams CheckCase() {
+// The check case: the sizing-example windshield (twelve subunits per joint), bilinear (or linear) yaw
+// dampers, conicity 0.05, German high track, 300 km/h.
+TrainParams CheckCase(DamperLaw yaw_damper = DamperLaw::kBilinear) {
   TrainParams p;
   p.intercar.element = IntercarElement::kWindshield;
   p.intercar.windshield.subunit = SubunitParams{};
-  p.secondary.yaw_damper.law = DamperLaw::kBilinear;
+  p.secondary.yaw_damper.law = yaw_damper;
   p.contact.conicity = 0.05;
   p.track = {{"spectrum", "german_high"}};
   return p;
@@ -140,10 +140,13 @@ TEST(StatisticalLinearization, ConvergesToAFixedPoint) {
 TEST(StatisticalLinearization, QuasiLinearFrequencyDomainAgreesWithTheTimeDomain) {
   // W of every car's floor centre (lateral, vertical) and RMS of a_x, a_y, a_z: the frequency domain at
   // the converged statistical linearisation against the mean of 5 seeds x 60 s of the time domain.
+  // Linear yaw dampers: with bilinear ones the time domain of this case hunts (seed 1: M2.ws1 leaves
+  // 0.05 m at 50 s, docs/guide/vehicle.md "Statistical linearisation"), so there is no stationary
+  // response to compare; the windshield's amplitude dependence is what this case checks.
   constexpr double kSperling = 0.05;
   constexpr double kRms = 0.10;
   constexpr int kSeeds = 5;
-  const TrainParams p = CheckCase();
+  const TrainParams p = CheckCase(DamperLaw::kLinear);
   const LinearTrainModel model = BuildTrain(p, 300.0 / 3.6);
   const TrackSection base = ParseTrackSection(p.track, "vehicle.track");
   const double f_min = 0.1, f_max = 40.0, df = 0.0025;
