@@ -41,8 +41,9 @@ void PlotCollector::Plot(const std::string& name, const PlotSpec& spec) {
   if (enabled_) Record(name, RenderPlot(spec, PreparePlotPath(out_, name)));
 }
 
-void PlotCollector::Panels(const std::string& name, const std::vector<PlotSpec>& panels, const std::string& title) {
-  if (enabled_) Record(name, RenderPanels(panels, title, PreparePlotPath(out_, name)));
+void PlotCollector::Panels(const std::string& name, const std::vector<PlotSpec>& panels, const std::string& title,
+                           int columns) {
+  if (enabled_) Record(name, RenderPanels(panels, title, PreparePlotPath(out_, name), columns));
 }
 
 void PlotCollector::Heatmap(const std::string& name, const HeatmapSpec& spec) {

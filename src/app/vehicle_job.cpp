@@ -155,8 +155,13 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   if (any_stability) {
     // The ramp-down: the largest envelope over the wheelsets against speed, per variant; the
     // bifurcation diagram: the limit cycle's amplitude against speed, small and large disturbances.
-    PlotSpec ramp{"Ramp-down: wheelset lateral envelope", "speed [km/h]", "max |y - y_t| over the wheelsets [mm]", false, false, {}, {}};
-    PlotSpec bif{"Bifurcation diagram", "speed [km/h]", "limit-cycle amplitude [mm]", false, false, {}, {}};
+    PlotSpec ramp, bif;
+    ramp.title = "Ramp-down: wheelset lateral envelope";
+    ramp.x_label = "speed [km/h]";
+    ramp.y_label = "max |y - y_t| over the wheelsets [mm]";
+    bif.title = "Bifurcation diagram";
+    bif.x_label = "speed [km/h]";
+    bif.y_label = "limit-cycle amplitude [mm]";
     for (std::size_t v = 0; v < variants.size(); ++v) {
       const vehicle_job::StabilityResult& st = stability[v];
       if (!st.ran) continue;
@@ -185,7 +190,10 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   }
   {
     // Sigma Y of the leading wheelset against distance, per variant at its highest speed.
-    PlotSpec sy{"Sum of guiding forces of the leading wheelset", "distance [m]", "ΣY [kN]", false, false, {}, {}};
+    PlotSpec sy;
+    sy.title = "Sum of guiding forces of the leading wheelset";
+    sy.x_label = "distance [m]";
+    sy.y_label = "ΣY [kN]";
     for (std::size_t v = 0; v < variants.size(); ++v) {
       const CaseResult* c = vehicle_job::HighestSpeedCase(cases, static_cast<int>(v),
                                                           [](const CaseResult& r) { return !r.td.guiding_force_N.empty(); });

@@ -12,7 +12,7 @@ std::vector<TransmissibilityCurve> TransmissibilityOf(const CaseResult& c, const
       const auto in_p = spectra.find(t.axlebox), mid = spectra.find(t.frame), out_s = spectra.find(t.floor);
       if (in_p == spectra.end() || mid == spectra.end() || out_s == spectra.end()) return;
       TransmissibilityCurve curve{t.car, t.bogie, t.direction, method, {}, {}, {}};
-      const std::size_t stride = std::max<std::size_t>(1, mid->second.f_Hz.size() / 2000);
+      const std::size_t stride = PsdTableStride(mid->second.f_Hz.size());
       for (std::size_t i = 0; i < mid->second.f_Hz.size(); i += stride) {
         const double f = mid->second.f_Hz[i];
         if (f <= 0.0) continue;

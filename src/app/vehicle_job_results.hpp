@@ -1,6 +1,8 @@
 #pragma once
 // What one case of the vehicle job (a variant at a speed) computed, typed, for the tables, the summary
 // and the plots to read.
+#include <algorithm>
+#include <cstddef>
 #include <functional>
 #include <map>
 #include <string>
@@ -33,6 +35,10 @@ struct CaseResult {
 
 // The ratios of every bogie and direction, frequency domain then time domain, where both spectra exist.
 std::vector<TransmissibilityCurve> TransmissibilityOf(const CaseResult& c, const TrainChannels& channels);
+
+// The step through a frequency-domain spectrum's lines that psd.csv and the transmissibility keep: the
+// analysis grid is fine (0.0025 Hz), the tables take at most ~2000 lines per channel.
+inline std::size_t PsdTableStride(std::size_t lines) { return std::max<std::size_t>(1, lines / 2000); }
 
 // m[key], NaN when absent.
 double Lookup(const std::map<std::string, double>& m, const std::string& key);

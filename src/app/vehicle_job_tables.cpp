@@ -96,7 +96,7 @@ void AddCaseRows(const CaseResult& c, const AnalysisSpec& analysis, const TrainC
   // domain by Welch). The analysis grid is fine (0.0025 Hz): the tables keep at most ~2000 lines per channel.
   for (const auto& [name, spectrum] : c.fd.psd) {
     if (!channels.IsFloorCentre(name)) continue;
-    const std::size_t stride = std::max<std::size_t>(1, spectrum.f_Hz.size() / 2000);
+    const std::size_t stride = PsdTableStride(spectrum.f_Hz.size());
     for (std::size_t i = 0; i < spectrum.f_Hz.size(); i += stride)
       t.psd.AddRow({c.speed_km_h, name, std::string("frequency_domain"), spectrum.f_Hz[i], spectrum.psd[i]});
   }

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -18,6 +19,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 
 #include "pneushield/core/error.hpp"
 
@@ -328,17 +330,28 @@ class Script {
     return name;
   }
 
-  // Per-plot settings, all set explicitly so that multiplot panels do not inherit each other's.
+  // Per-plot settings, all set explicitly so that multiplot panels do not inherit each other's. With
+  // `ranges`, the axes span exactly them (the legend placement computed where the points land).
   void Axes(const std::string& title, const std::string& x_label, const std::string& y_label, bool log_x,
-            bool log_y) {
+            bool log_y, const AxisRanges* ranges = nullptr) {
     out_ << "set title " << Text(title) << "\n"
          << "set xlabel " << Text(x_label) << "\n"
          << "set ylabel " << Text(y_label) << "\n"
          << "unset logscale\n"
+         << "unset arrow\n"
+         << "unset label\n"
          << "set offsets 0, 0, 0, 0\n";
-    // Log axes would otherwise round out to whole decades, wasting most of the frame.
-    out_ << (log_x ? "set logscale x 10\nset autoscale xfix\n" : "set autoscale x\n");
-    out_ << (log_y ? "set logscale y 10\nset autoscale yfix\n" : "set autoscale y\n");
+    // '%g': a log axis's tics read 0.001, 0.01, ... rather than padded to a common number of decimals.
+    out_ << (log_x ? "set logscale x 10\nset format x '%g'\n" : "set format x '% h'\n");
+    out_ << (log_y ? "set logscale y 10\nset format y '%g'\n" : "set format y '% h'\n");
+    if (ranges) {
+      out_ << "set xrange [" << Number(ranges->x_min) << ":" << Number(ranges->x_max) << "]\n"
+           << "set yrange [" << Number(ranges->y_min) << ":" << Number(ranges->y_max) << "]\n";
+    } else {
+      // Log axes would otherwise round out to whole decades, wasting most of the frame.
+      out_ << (log_x ? "set autoscale xfix\n" : "set autoscale x\n");
+      out_ << (log_y ? "set autoscale yfix\n" : "set autoscale y\n");
+    }
     out_ << "set grid xtics ytics mxtics mytics lc rgb '#E0E0E0' lw 0.5, lc rgb '#F0F0F0' lw 0.5\n"
          << "set mxtics\nset mytics\n"
          << "set border lc rgb '#404040'\n";
@@ -365,8 +378,30 @@ std::string SeriesStyle(int index, bool lines, bool points) {
   return out.str();
 }
 
+// A reference line's label goes below the line near the top of the frame (above it it would leave the
+// frame); a point's label to the left of the point in the right quarter (to its right it would).
+bool ReferenceLabelBelow(const AxisRanges& r, const ReferenceLine& line) { return GraphY(r, line.y) > 0.85; }
+bool LabelLeftOfPoint(const AxisRanges& r, const PlotLabel& label) { return GraphX(r, label.x) > 0.75; }
+
+// The key command for a placement; the sample length and spacing are fixed because the placement
+// estimated the key's size with them.
+std::string KeyCommand(const LegendPlacement& placement) {
+  std::string where;
+  switch (placement.where) {
+    case LegendWhere::kNone:
+    case LegendWhere::kTopRight: where = "inside top right"; break;
+    case LegendWhere::kTopLeft: where = "inside top left"; break;
+    case LegendWhere::kBottomLeft: where = "inside bottom left"; break;
+    case LegendWhere::kBottomRight: where = "inside bottom right"; break;
+    case LegendWhere::kOutsideRight: where = "outside right top vertical"; break;
+    case LegendWhere::kBelow: where = "outside center bottom horizontal maxrows 4"; break;
+  }
+  return "set key " + where + " samplen 3 spacing 1 noenhanced";
+}
+
 // Appends the data and plot command of one spec. False when it has nothing to draw.
-bool AppendPlot(Script* script, const PlotSpec& spec) {
+// right_margin_chars: the right margin (a key outside right needs its width), -1 for gnuplot's own.
+bool AppendPlot(Script* script, const PlotSpec& spec, const PlotGeometry& geometry, int right_margin_chars = -1) {
   struct Element {
     const PlotSeries* series;
     std::string block;
@@ -382,13 +417,23 @@ bool AppendPlot(Script* script, const PlotSpec& spec) {
     }
   }
   if (elements.empty()) return false;
-  int keyed = 0;
-  for (const auto& e : elements) keyed += !e.series->faint && !e.series->title.empty();
-  script->Axes(spec.title, spec.x_label, spec.y_label, spec.log_x, spec.log_y);
-  // A long key would cover the data inside the frame.
-  script->raw() << (keyed > 4 ? "set key outside right top" : "set key top left") << " noenhanced\n";
+  const AxisRanges ranges = AxisRangesOf(spec);
+  script->Axes(spec.title, spec.x_label, spec.y_label, spec.log_x, spec.log_y, &ranges);
+  script->raw() << KeyCommand(ChooseLegendPlacement(spec, ranges, geometry)) << "\n"
+                << "set rmargin " << right_margin_chars << "\n";
 
   std::ostream& out = script->raw();
+  for (const ReferenceLine& line : spec.reference_lines) {
+    out << "set arrow from graph 0, first " << Number(line.y) << " to graph 1, first " << Number(line.y)
+        << " nohead lc rgb '#808080' lw 1 dt 2 back\n";
+    if (!line.label.empty())
+      out << "set label " << Text(line.label) << " at graph 0.995, first " << Number(line.y) << " right offset 0, "
+          << (ReferenceLabelBelow(ranges, line) ? "-0.6" : "0.55") << " font ',10' tc rgb '#505050' back\n";
+  }
+  for (const PlotLabel& label : spec.labels)
+    out << "set label " << Text(label.text) << " at first " << Number(label.x) << ", first " << Number(label.y)
+        << (LabelLeftOfPoint(ranges, label) ? " right offset -0.5, 0" : " left offset 0.5, 0")
+        << " font ',9' tc rgb '#303030' front\n";
   if (spec.x_tick_labels.empty()) {
     out << "set xtics autofreq norotate\n";
   } else {
@@ -479,9 +524,251 @@ std::string NoData(const fs::path& svg_path) { return "plot " + PlotName(svg_pat
 
 }  // namespace
 
+// ---- axis ranges and the legend placement -------------------------------------------------------
+
+namespace {
+
+// Widens [lo, hi] by `fraction` of its span each side; a degenerate span by +-10 % (+-1 around 0).
+std::pair<double, double> LinearRange(double lo, double hi, double fraction) {
+  if (!(hi > lo)) {
+    const double half = lo == 0.0 ? 1.0 : 0.1 * std::abs(lo);
+    return {lo - half, lo + half};
+  }
+  const double pad = fraction * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+// Tight on a log axis; a single decade-less value becomes a factor of 10 around it.
+std::pair<double, double> LogRange(double lo, double hi) {
+  if (!(hi > lo)) return {lo / std::sqrt(10.0), lo * std::sqrt(10.0)};
+  return {lo, hi};
+}
+
+struct Extent {
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  void Add(double v, bool log) {
+    if (!std::isfinite(v) || (log && v <= 0.0)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool empty() const { return lo > hi; }
+};
+
+// Characters of a UTF-8 text (continuation bytes do not count): what its drawn width scales with.
+std::size_t Glyphs(const std::string& text) {
+  std::size_t n = 0;
+  for (unsigned char c : text) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+// Axis-aligned box in graph coordinates.
+struct Box {
+  double x0, x1, y0, y1;
+  bool Contains(double x, double y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
+  bool Overlaps(const Box& o) const { return o.x0 <= x1 && o.x1 >= x0 && o.y0 <= y1 && o.y1 >= y0; }
+};
+
+// Whether the segment (ax, ay)-(bx, by) meets the box (Liang-Barsky clipping).
+bool SegmentMeets(const Box& box, double ax, double ay, double bx, double by) {
+  double t0 = 0.0, t1 = 1.0;
+  const double dx = bx - ax, dy = by - ay;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {ax - box.x0, box.x1 - ax, ay - box.y0, box.y1 - ay};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0.0) t0 = std::max(t0, t);
+    else t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// The drawing's estimated layout, in pixels: character size and the plot area inside the margins.
+struct Layout {
+  double char_w, line_h, area_w, area_h;
+};
+
+Layout LayoutOf(const PlotSpec& spec, const PlotGeometry& g) {
+  Layout l;
+  // Helvetica's mean advance is about 0.55 em; 0.6 over-estimates so that the box is never too small.
+  l.char_w = 0.6 * g.font_px;
+  l.line_h = 1.3 * g.font_px;
+  std::size_t longest_tick = 0;
+  for (const auto& tick : spec.x_tick_labels) longest_tick = std::max(longest_tick, Glyphs(tick.second));
+  // Left: y tic labels and the y label; bottom: x tics and label (rotated category names need more).
+  const double left = 11.0 * l.char_w, right = 3.0 * l.char_w;
+  const double top = (spec.title.empty() ? 1.0 : 2.5) * l.line_h;
+  const double bottom = 3.5 * l.line_h + 0.75 * static_cast<double>(longest_tick) * l.char_w;
+  l.area_w = std::max(g.width_px - left - right, 0.2 * g.width_px);
+  l.area_h = std::max(g.height_px - top - bottom, 0.2 * g.height_px);
+  return l;
+}
+
+// Whether anything drawn from the spec meets the box (graph coordinates, already padded by the marker size).
+bool DataMeets(const PlotSpec& spec, const AxisRanges& r, const Layout& layout, const Box& box) {
+  int bar_series = 0;
+  for (const auto& s : spec.series) bar_series += s.style == PlotSeries::Style::kBars && !s.x.empty();
+  const double bar_width = bar_series ? 0.8 / bar_series : 0.0;
+  int bar_rank = 0;
+  for (const auto& s : spec.series) {
+    if (s.x.empty()) continue;
+    if (s.style == PlotSeries::Style::kBars) {
+      const double offset = (bar_rank++ - 0.5 * (bar_series - 1)) * bar_width;
+      const double base = r.log_y ? 0.0 : std::clamp(GraphY(r, 0.0), 0.0, 1.0);
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        const double gx0 = GraphX(r, s.x[i] + offset - 0.5 * bar_width), gx1 = GraphX(r, s.x[i] + offset + 0.5 * bar_width);
+        const double gy = GraphY(r, s.y[i]);
+        if (!std::isfinite(gx0) || !std::isfinite(gx1) || !std::isfinite(gy)) continue;
+        if (box.Overlaps({std::min(gx0, gx1), std::max(gx0, gx1), std::min(base, gy), std::max(base, gy)})) return true;
+      }
+      continue;
+    }
+    const bool lines = s.style != PlotSeries::Style::kPoints;
+    double px = NAN, py = NAN;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double gx = GraphX(r, s.x[i]), gy = GraphY(r, s.y[i]);
+      if (!std::isfinite(gx) || !std::isfinite(gy)) {
+        px = py = NAN;  // a gap: gnuplot does not join across it
+        continue;
+      }
+      if (box.Contains(gx, gy)) return true;
+      if (lines && std::isfinite(px) && SegmentMeets(box, px, py, gx, gy)) return true;
+      px = gx;
+      py = gy;
+    }
+  }
+  const double text_h = layout.line_h / layout.area_h;
+  for (const ReferenceLine& line : spec.reference_lines) {
+    const double gy = GraphY(r, line.y);
+    if (!std::isfinite(gy)) continue;
+    if (SegmentMeets(box, 0.0, gy, 1.0, gy)) return true;
+    const double w = (static_cast<double>(Glyphs(line.label)) + 1.0) * layout.char_w / layout.area_w;
+    const Box text = ReferenceLabelBelow(r, line) ? Box{0.995 - w, 0.995, gy - 1.2 * text_h, gy}
+                                                   : Box{0.995 - w, 0.995, gy, gy + 1.2 * text_h};
+    if (!line.label.empty() && box.Overlaps(text)) return true;
+  }
+  for (const PlotLabel& label : spec.labels) {
+    const double gx = GraphX(r, label.x), gy = GraphY(r, label.y);
+    if (!std::isfinite(gx) || !std::isfinite(gy)) continue;
+    const double w = (static_cast<double>(Glyphs(label.text)) + 1.0) * layout.char_w / layout.area_w;
+    const Box text = LabelLeftOfPoint(r, label) ? Box{gx - w, gx, gy - 0.5 * text_h, gy + 0.5 * text_h}
+                                                : Box{gx, gx + w, gy - 0.5 * text_h, gy + 0.5 * text_h};
+    if (box.Overlaps(text)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+AxisRanges AxisRangesOf(const PlotSpec& spec) {
+  AxisRanges r;
+  r.log_x = spec.log_x;
+  r.log_y = spec.log_y;
+  Extent x, y;
+  bool bars = false;
+  for (const auto& s : spec.series) {
+    const bool is_bar = s.style == PlotSeries::Style::kBars;
+    bars = bars || (is_bar && !s.x.empty());
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      // A point counts when it can be drawn: both coordinates finite (and positive on a log axis).
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (spec.log_x && s.x[i] <= 0) || (spec.log_y && s.y[i] <= 0))
+        continue;
+      x.Add(is_bar ? s.x[i] - 0.5 : s.x[i], spec.log_x);
+      x.Add(is_bar ? s.x[i] + 0.5 : s.x[i], spec.log_x);
+      y.Add(s.y[i], spec.log_y);
+    }
+  }
+  for (const auto& line : spec.reference_lines) y.Add(line.y, spec.log_y);
+  for (const auto& label : spec.labels) {
+    x.Add(label.x, spec.log_x);
+    y.Add(label.y, spec.log_y);
+  }
+  if (bars && !spec.log_y) y.Add(0.0, false);
+  if (x.empty()) x.lo = x.hi = spec.log_x ? 1.0 : 0.0;
+  if (y.empty()) y.lo = y.hi = spec.log_y ? 1.0 : 0.0;
+  auto [x_lo, x_hi] = spec.log_x ? LogRange(x.lo, x.hi) : LinearRange(x.lo, x.hi, bars ? 0.0 : 0.04);
+  auto [y_lo, y_hi] = spec.log_y ? LogRange(y.lo, y.hi) : LinearRange(y.lo, y.hi, 0.04);
+  // Bars stand on the axis: no margin below 0 when every bar is positive.
+  if (bars && !spec.log_y && y.lo >= 0.0) y_lo = 0.0;
+  if (spec.x_range) std::tie(x_lo, x_hi) = *spec.x_range;
+  if (spec.y_range) std::tie(y_lo, y_hi) = *spec.y_range;
+  r.x_min = x_lo;
+  r.x_max = x_hi;
+  r.y_min = y_lo;
+  r.y_max = y_hi;
+  return r;
+}
+
+double GraphX(const AxisRanges& r, double x) {
+  if (r.log_x) return x > 0.0 ? std::log10(x / r.x_min) / std::log10(r.x_max / r.x_min) : NAN;
+  return (x - r.x_min) / (r.x_max - r.x_min);
+}
+
+double GraphY(const AxisRanges& r, double y) {
+  if (r.log_y) return y > 0.0 ? std::log10(y / r.y_min) / std::log10(r.y_max / r.y_min) : NAN;
+  return (y - r.y_min) / (r.y_max - r.y_min);
+}
+
+LegendPlacement ChooseLegendPlacement(const PlotSpec& spec, const AxisRanges& ranges, const PlotGeometry& geometry) {
+  LegendPlacement placement;
+  std::size_t longest = 0;
+  for (const auto& s : spec.series)
+    if (!s.faint && !s.title.empty() && !s.x.empty()) {
+      ++placement.entries;
+      longest = std::max(longest, Glyphs(s.title));
+    }
+  if (placement.entries == 0) return placement;
+  const Layout layout = LayoutOf(spec, geometry);
+  // gnuplot's key: per entry a line of text and a sample 3 characters long, with about a character
+  // of space around each and the key's own margin.
+  const double key_w_px = (static_cast<double>(longest) + 3.0 + 4.0) * layout.char_w;
+  const double key_h_px = (placement.entries + 1.0) * layout.line_h;
+  const double w = key_w_px / layout.area_w, h = key_h_px / layout.area_h;
+  // Markers reach half their size beyond the point.
+  const double pad_x = 0.5 * geometry.font_px / layout.area_w, pad_y = 0.5 * geometry.font_px / layout.area_h;
+  if (placement.entries <= kMaxInsideKeyEntries && w < 0.6 && h < 0.8) {
+    const std::pair<LegendWhere, Box> corners[] = {
+        {LegendWhere::kTopRight, {1.0 - w, 1.0, 1.0 - h, 1.0}},
+        {LegendWhere::kTopLeft, {0.0, w, 1.0 - h, 1.0}},
+        {LegendWhere::kBottomLeft, {0.0, w, 0.0, h}},
+        {LegendWhere::kBottomRight, {1.0 - w, 1.0, 0.0, h}},
+    };
+    for (const auto& [where, box] : corners) {
+      const Box padded{box.x0 - pad_x, box.x1 + pad_x, box.y0 - pad_y, box.y1 + pad_y};
+      if (!DataMeets(spec, ranges, layout, padded)) {
+        placement.where = where;
+        placement.x0 = box.x0;
+        placement.x1 = box.x1;
+        placement.y0 = box.y0;
+        placement.y1 = box.y1;
+        return placement;
+      }
+    }
+  }
+  // Outside: right of the axes while the key takes at most a third of the width, else below them.
+  if (key_w_px <= geometry.width_px / 3.0) {
+    placement.where = LegendWhere::kOutsideRight;
+    placement.x0 = 1.0 + pad_x;
+    placement.x1 = 1.0 + pad_x + w;
+    placement.y0 = 1.0 - h;
+    placement.y1 = 1.0;
+  } else {
+    placement.where = LegendWhere::kBelow;
+    placement.x0 = 0.0;
+    placement.x1 = 1.0;
+    placement.y0 = -1.0 - h;
+    placement.y1 = -1.0;
+  }
+  return placement;
+}
+
 std::optional<std::string> PlotScript(const PlotSpec& spec, const fs::path& output) {
   Script script(800, 500, output);
-  if (!AppendPlot(&script, spec)) return std::nullopt;
+  if (!AppendPlot(&script, spec, PlotGeometry{})) return std::nullopt;
   return script.str();
 }
 
@@ -504,15 +791,32 @@ std::optional<std::string> HeatmapScript(const HeatmapSpec& spec, const fs::path
 }
 
 std::optional<std::string> PanelsScript(const std::vector<PlotSpec>& panels, const std::string& title,
-                                             const fs::path& output) {
+                                        const fs::path& output, int columns) {
   if (panels.empty()) return std::nullopt;
-  const int height = 320 * static_cast<int>(panels.size()) + (title.empty() ? 0 : 40);
-  Script script(800, height, output);
-  script.raw() << "set multiplot layout " << panels.size() << ",1 title " << Text(title)
+  PNEUSHIELD_CHECK(columns >= 1) << "panel columns " << columns;
+  const int count = static_cast<int>(panels.size());
+  columns = std::min(columns, count);
+  const int rows = (count + columns - 1) / columns;
+  const int title_height = title.empty() ? 0 : 40;
+  const int width = columns == 1 ? 800 : 560 * columns;
+  const int height = 320 * rows + title_height;
+  Script script(width, height, output);
+  script.raw() << "set multiplot layout " << rows << "," << columns << " rowsfirst title " << Text(title)
                << " font 'Helvetica,14'\n";
+  const PlotGeometry geometry{static_cast<double>(width) / columns, 320.0, 12.0};
+  // Where a key stands outside right, every panel gets the same right margin, so the frames stay aligned.
+  int right_margin = -1;
+  for (const auto& panel : panels) {
+    const LegendPlacement p = ChooseLegendPlacement(panel, AxisRangesOf(panel), geometry);
+    if (p.where != LegendWhere::kOutsideRight) continue;
+    std::size_t longest = 0;
+    for (const auto& s : panel.series)
+      if (!s.faint && !s.title.empty()) longest = std::max(longest, Glyphs(s.title));
+    right_margin = std::max(right_margin, static_cast<int>(longest) + 8);
+  }
   bool any = false;
   for (const auto& panel : panels) {
-    const bool drawn = AppendPlot(&script, panel);
+    const bool drawn = AppendPlot(&script, panel, geometry, right_margin);
     if (!drawn) script.raw() << "set multiplot next\n";  // keep the slot so panels stay aligned
     any = any || drawn;
   }
@@ -533,9 +837,9 @@ std::optional<std::string> RenderHeatmap(const HeatmapSpec& spec, const fs::path
 }
 
 std::optional<std::string> RenderPanels(const std::vector<PlotSpec>& panels, const std::string& title,
-                                        const fs::path& svg_path) {
+                                        const fs::path& svg_path, int columns) {
   const fs::path temp = TempPath(svg_path);
-  const auto script = PanelsScript(panels, title, temp);
+  const auto script = PanelsScript(panels, title, temp, columns);
   return script ? Render(svg_path, temp, *script) : NoData(svg_path);
 }
 

@@ -45,7 +45,8 @@ class PlotCollector {
  public:
   explicit PlotCollector(const OutputDirectory& out, bool enabled) : out_(out), enabled_(enabled) {}
   void Plot(const std::string& name, const struct PlotSpec& spec);
-  void Panels(const std::string& name, const std::vector<struct PlotSpec>& panels, const std::string& title);
+  void Panels(const std::string& name, const std::vector<struct PlotSpec>& panels, const std::string& title,
+              int columns = 1);
   void Heatmap(const std::string& name, const struct HeatmapSpec& spec);
   const std::vector<std::string>& written() const { return written_; }
   const std::vector<std::string>& warnings() const { return warnings_; }

@@ -26,12 +26,28 @@ struct PlotSeries {
   int style_index = -1;
 };
 
+// A horizontal line across the plot at y (e.g. a grade limit), labelled at its right end just above it.
+struct ReferenceLine {
+  double y = 0.0;
+  std::string label;
+};
+
+// Text at a data point (x, y), starting just right of it, in a smaller font.
+struct PlotLabel {
+  double x = 0.0, y = 0.0;
+  std::string text;
+};
+
 struct PlotSpec {
   std::string title, x_label, y_label;
   bool log_x = false, log_y = false;
   std::vector<PlotSeries> series;
   // Named x tics (category labels, shown literally and rotated) replacing the numeric ones; empty: numeric.
   std::vector<std::pair<double, std::string>> x_tick_labels;
+  // Axis ranges (low, high); empty: from the data (AxisRangesOf).
+  std::optional<std::pair<double, double>> x_range, y_range;
+  std::vector<ReferenceLine> reference_lines;
+  std::vector<PlotLabel> labels;
 };
 
 struct HeatmapSpec {
@@ -42,12 +58,48 @@ struct HeatmapSpec {
   std::vector<double> x, y, z;
 };
 
+// The axis ranges a plot is drawn with; every script sets them explicitly, so the legend placement
+// below knows where each point lands. Per axis: the spec's range where given; else the data's extent
+// (the finite values, positive ones on a log axis, reference lines and labels included; bars from 0 on a
+// linear axis and +-0.5 around their x), tight on a log axis and widened by 4 % each side on a linear
+// one; a degenerate extent is widened to +-10 % (+-1 around 0, a factor of 10 on a log axis).
+struct AxisRanges {
+  double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0;
+  bool log_x = false, log_y = false;
+};
+AxisRanges AxisRangesOf(const PlotSpec& spec);
+
+// The size of the drawing a plot gets (one panel of a multiplot: its share of the canvas) and its font.
+struct PlotGeometry {
+  double width_px = 800.0, height_px = 500.0;
+  double font_px = 12.0;
+};
+
+// Where the key goes. Inside: the corner whose estimated key box (graph coordinates, 0-1 across the
+// axes) meets no data: no point, no segment between consecutive points of a line series, no bar, no
+// reference line or label. Outside (right of the axes, or below them when the titles are long or the
+// panel narrow): when no corner is free or there are more than kMaxInsideKeyEntries entries.
+enum class LegendWhere { kNone, kTopRight, kTopLeft, kBottomLeft, kBottomRight, kOutsideRight, kBelow };
+struct LegendPlacement {
+  LegendWhere where = LegendWhere::kNone;
+  int entries = 0;
+  // The estimated key box in graph coordinates (inside placements; outside ones lie beyond 0-1).
+  double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;
+};
+constexpr int kMaxInsideKeyEntries = 8;
+LegendPlacement ChooseLegendPlacement(const PlotSpec& spec, const AxisRanges& ranges, const PlotGeometry& geometry = {});
+// A data coordinate as a graph coordinate (0 at the low end of the range, 1 at the high end; log10 on a
+// log axis; NaN for a non-positive value on a log axis).
+double GraphX(const AxisRanges& ranges, double x);
+double GraphY(const AxisRanges& ranges, double y);
+
 // The gnuplot script that draws the plot into `output`, without running gnuplot; std::nullopt when
 // there is nothing to draw.
 std::optional<std::string> PlotScript(const PlotSpec& spec, const std::filesystem::path& output);
 std::optional<std::string> HeatmapScript(const HeatmapSpec& spec, const std::filesystem::path& output);
+// Panels fill a grid of `columns` columns row by row (1: stacked vertically).
 std::optional<std::string> PanelsScript(const std::vector<PlotSpec>& panels, const std::string& title,
-                                        const std::filesystem::path& output);
+                                        const std::filesystem::path& output, int columns = 1);
 
 // Renders to an SVG at svg_path, atomically (gnuplot writes a hidden temp file in the same folder,
 // which is renamed on success and removed otherwise). Returns std::nullopt on success, else a warning
@@ -57,8 +109,9 @@ std::optional<std::string> PanelsScript(const std::vector<PlotSpec>& panels, con
 // env var PNEUSHIELD_GNUPLOT overrides it (a name or a path; tests point it at a missing program).
 std::optional<std::string> RenderPlot(const PlotSpec& spec, const std::filesystem::path& svg_path);
 std::optional<std::string> RenderHeatmap(const HeatmapSpec& spec, const std::filesystem::path& svg_path);
-// Several panels in one SVG, stacked vertically (gnuplot multiplot), e.g. K' and C_eq vs frequency.
+// Several panels in one SVG (gnuplot multiplot), stacked vertically or in a grid of `columns` columns,
+// e.g. K' and C_eq vs frequency.
 std::optional<std::string> RenderPanels(const std::vector<PlotSpec>& panels, const std::string& title,
-                                        const std::filesystem::path& svg_path);
+                                        const std::filesystem::path& svg_path, int columns = 1);
 
 }  // namespace pneushield
