@@ -418,7 +418,13 @@ bool AppendPlot(Script* script, const PlotSpec& spec, const PlotGeometry& geomet
   }
   if (elements.empty()) return false;
   const AxisRanges ranges = AxisRangesOf(spec);
-  script->Axes(spec.title, spec.x_label, spec.y_label, spec.log_x, spec.log_y, &ranges);
+  // Without a drawable point gnuplot's autoscaling reports the plot as empty (a log axis with no positive
+  // value), which a made-up range would hide.
+  bool drawable = false;
+  for (const auto& s : spec.series)
+    for (std::size_t i = 0; i < s.x.size() && !drawable; ++i)
+      drawable = std::isfinite(GraphX(ranges, s.x[i])) && std::isfinite(GraphY(ranges, s.y[i]));
+  script->Axes(spec.title, spec.x_label, spec.y_label, spec.log_x, spec.log_y, drawable ? &ranges : nullptr);
   script->raw() << KeyCommand(ChooseLegendPlacement(spec, ranges, geometry)) << "\n"
                 << "set rmargin " << right_margin_chars << "\n";
 
