@@ -94,6 +94,10 @@ void SperlingOverSpeed(const std::vector<VariantSetup>& variants, const std::vec
       }
       panels.push_back(spec);
     }
+    // Eigen-only runs have no Sperling index to draw.
+    bool any = false;
+    for (const PlotSpec& panel : panels) any = any || !panel.series.empty();
+    if (!any) continue;
     plots->Panels(std::string("plots/sperling_") + dir + ".svg", panels,
                   std::string("Sperling index, ") + dir +
                       ", floor above the car centre (lines: frequency domain; dots: time domain, max over 5 s)");
@@ -465,6 +469,14 @@ void StabilityMaps(const std::vector<VariantSetup>& variants, const std::vector<
       while (n < common.size() && n < label.size() && common[n] == label[n]) ++n;
       common.resize(n);
     }
+    // Whole words only: "TW lambda 0.05" and "TW lambda 0.1" share "TW lambda", not "TW lambda 0.".
+    bool whole = true;
+    for (std::size_t v : maps[m]) {
+      const std::string& label = variants[v].label;
+      whole = whole && (label.size() == common.size() || !std::isalnum(static_cast<unsigned char>(label[common.size()])));
+    }
+    if (!whole)
+      while (!common.empty() && !std::isspace(static_cast<unsigned char>(common.back()))) common.pop_back();
     while (!common.empty() && !std::isalnum(static_cast<unsigned char>(common.back()))) common.pop_back();
     map.title = "Stability map" + (common.empty() ? std::string() : ": " + common) +
                 " (least-damped lateral mode; below 0: hunting)";
