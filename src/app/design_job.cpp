@@ -16,6 +16,7 @@
 // Outputs: design.json, design_by_count.csv, band_comparison.csv, plots/band_comparison.svg,
 // plots/objective_vs_count.svg, summary.json (with wall times), config.resolved.json, provenance.json.
 // design.json and the CSVs hold no timings, so they are bit-identical whatever --threads is.
+// A ride target (design.target.kind "ride") runs src/app/ride_design_job.cpp instead.
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -30,6 +31,7 @@
 #include "pneushield/design/target.hpp"
 #include "pneushield/design/verdict.hpp"
 #include "pneushield/report/plot.hpp"
+#include "ride_design_job.hpp"
 
 namespace pneushield {
 namespace {
@@ -203,11 +205,15 @@ void Plot(PlotCollector& plots, const DesignSearchResult& r, const DesignProblem
 
 }  // namespace
 
-void ValidateDesignJob(const ExperimentConfig& config) { (void)ParseDesignConfig(config); }
+void ValidateDesignJob(const ExperimentConfig& config) {
+  const DesignConfig design = ParseDesignConfig(config);
+  if (design.is_ride) ValidateRideDesign(config, design);
+}
 
 int RunDesignJob(const ExperimentConfig& config, const RunContext& context) {
   const auto t0 = std::chrono::steady_clock::now();
   const DesignConfig design = ParseDesignConfig(config);
+  if (design.is_ride) return RunRideDesignJob(config, design, context);
   std::ostream& log = LogStream(context);
 
   // The target first: bad target data is an InputError before anything is written.

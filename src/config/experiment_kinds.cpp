@@ -45,8 +45,8 @@ std::vector<ExperimentKind> MakeExperimentKinds() {
   {
     ExperimentKind k;
     k.name = "design";
-    k.help = "search orifice, volumes and subunit count for a stiffness/damping target (NLopt)";
-    k.sections = {"design"};
+    k.help = "search orifice, volumes and subunit count for a stiffness/damping or a ride target (NLopt)";
+    k.sections = {"design", "vehicle", "analysis"};  // vehicle, analysis: the ride target's train
     kinds.push_back(k);
   }
   {

@@ -148,10 +148,15 @@ nlohmann::json DesignConfig::Resolved() const {
   for (const DesignVariable& v : study.variables) variables[v.name] = {v.lower, v.upper};
   j["variables"] = variables;
   j["subunit_count"] = {study.min_subunit_count, study.max_subunit_count};
-  j["target"] = target.ToJson();
+  j["target"] = is_ride ? ride.ToJson() : target.ToJson();
   j["band_Hz"] = {band_lo_Hz, band_hi_Hz};
   j.update(DesignKeys().ToJson(*this));
-  j["weights"] = ObjectiveWeightKeys().ToJson(weights);
+  if (is_ride) {
+    // The K'/C_eq match's keys do not apply to a ride target (and are refused there).
+    for (const char* key : {"objective", "target_tolerance"}) j.erase(key);
+  } else {
+    j["weights"] = ObjectiveWeightKeys().ToJson(weights);
+  }
   // A constraint that is off (infinite) is left out.
   nlohmann::json c = ConstraintKeys().ToJson(constraints);
   for (const char* key : {"max_total_volume_m3", "max_pressure_swing_Pa"})
@@ -263,13 +268,28 @@ DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesy
   }
 
   if (!r.Has("target")) throw InputError("design.target: required key is missing");
-  d.target = ParseDesignTarget(r.Raw("target"), "design.target", base_dir);
+  if (IsRideTarget(r.Raw("target"))) {
+    d.is_ride = true;
+    d.ride = ParseRideTarget(r.Raw("target"), "design.target");
+    for (const char* key : {"objective", "weights", "target_tolerance"})
+      if (r.Has(key))
+        throw InputError(std::string("design.") + key +
+                         ": does not apply to design.target.kind = \"ride\" (its objective is design.target.objective)");
+    if (config.vehicle.is_null())
+      throw InputError("design.target.kind = \"ride\": needs the top-level `vehicle` section (the train the windshield "
+                       "joins; `{}` for the default train)");
+  } else {
+    d.target = ParseDesignTarget(r.Raw("target"), "design.target", base_dir);
+  }
   DesignKeys().Finish(r, d);
   return d;
 }
 
 std::vector<KeySectionDoc> DesignKeyDocs() {
-  return {DesignKeys().Docs(), ObjectiveWeightKeys().Docs(), ConstraintKeys().Docs(), AlgorithmKeys().Docs()};
+  std::vector<KeySectionDoc> docs = {DesignKeys().Docs(), ObjectiveWeightKeys().Docs(), ConstraintKeys().Docs(),
+                                     AlgorithmKeys().Docs()};
+  for (KeySectionDoc& doc : RideTargetKeyDocs()) docs.push_back(std::move(doc));
+  return docs;
 }
 
 }  // namespace pneushield

@@ -141,6 +141,11 @@ WindshieldParams ApplyDesignVariables(const WindshieldParams& base, const std::v
 }
 
 CountDesign OptimizeSubunitCount(const DesignEvaluator& evaluator, const DesignStudy& study, int subunit_count) {
+  return OptimizeSubunitCount([&evaluator](const WindshieldParams& p) { return evaluator.Evaluate(p); }, study,
+                              subunit_count);
+}
+
+CountDesign OptimizeSubunitCount(const DesignScorer& evaluate, const DesignStudy& study, int subunit_count) {
   std::string why;
   if (!study.IsValid(&why)) throw InputError(why);
   const auto t0 = std::chrono::steady_clock::now();
@@ -154,7 +159,7 @@ CountDesign OptimizeSubunitCount(const DesignEvaluator& evaluator, const DesignS
   auto score = [&](const std::vector<double>& x) -> double {
     ++record.evaluations;
     const WindshieldParams params = ApplyDesignVariables(study.base, study.variables, x, subunit_count);
-    DesignEvaluation e = evaluator.Evaluate(params);
+    DesignEvaluation e = evaluate(params);
     if (e.failed) {
       ++record.failed;
       return 2.0 * std::max(1.0, record.largest_finite);
@@ -247,7 +252,7 @@ CountDesign OptimizeSubunitCount(const DesignEvaluator& evaluator, const DesignS
     out.variables.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       out.variables[i] = study.start.empty() ? ToPhysical(study.variables[i], 0.5) : study.start[i];
-    out.evaluation = evaluator.Evaluate(ApplyDesignVariables(study.base, study.variables, out.variables, subunit_count));
+    out.evaluation = evaluate(ApplyDesignVariables(study.base, study.variables, out.variables, subunit_count));
   }
   out.params = ApplyDesignVariables(study.base, study.variables, out.variables, subunit_count);
   for (std::size_t i = 0; i < n; ++i) {
@@ -261,6 +266,12 @@ CountDesign OptimizeSubunitCount(const DesignEvaluator& evaluator, const DesignS
 
 DesignSearchResult RunDesignSearch(const DesignEvaluator& evaluator, const DesignStudy& study, int threads,
                                    const std::function<void(const CountDesign&)>& on_count_done) {
+  return RunDesignSearch([&evaluator](const WindshieldParams& p) { return evaluator.Evaluate(p); }, study, threads,
+                         on_count_done);
+}
+
+DesignSearchResult RunDesignSearch(const DesignScorer& scorer, const DesignStudy& study, int threads,
+                                   const std::function<void(const CountDesign&)>& on_count_done) {
   std::string why;
   if (!study.IsValid(&why)) throw InputError(why);
   const auto t0 = std::chrono::steady_clock::now();
@@ -270,7 +281,7 @@ DesignSearchResult RunDesignSearch(const DesignEvaluator& evaluator, const Desig
   // Each count writes only its own slot; which thread runs it does not change its result.
   ParallelFor(counts, threads, [&](int i) {
     const int count = study.min_subunit_count + i;
-    CountDesign design = OptimizeSubunitCount(evaluator, study, count);
+    CountDesign design = OptimizeSubunitCount(scorer, study, count);
     if (on_count_done) on_count_done(design);
     result.by_count[static_cast<std::size_t>(i)] = std::move(design);
   });

@@ -15,13 +15,19 @@
 #include "pneushield/config/experiment.hpp"
 #include "pneushield/design/design_search.hpp"
 #include "pneushield/design/objective.hpp"
+#include "pneushield/design/ride_target.hpp"
 #include "pneushield/design/target.hpp"
 
 namespace pneushield {
 
 struct DesignConfig {
   DesignStudy study;  // base (windshield, base_fit applied), variables, counts, algorithm, start
-  DesignTarget target;
+  DesignTarget target;  // the files, maxwell or table form
+  // The ride form (design.target.kind "ride"): the train of the top-level `vehicle` section in the loop; then
+  // objective, weights and target_tolerance do not apply, and amplitudes_m, band_Hz, frequency_points
+  // and constraints are those of the joint's K' and pressure checks.
+  bool is_ride = false;
+  RideTarget ride;
   std::vector<double> amplitudes_m = {0.001};
   double band_lo_Hz = 0.5, band_hi_Hz = 3.0;
   int frequency_points = 8;
@@ -45,7 +51,8 @@ struct DesignConfig {
 DesignConfig ParseDesignConfig(const ExperimentConfig& config, const std::filesystem::path& base_dir = {});
 // The weights of the K' and C_eq errors (`design.weights`, and `explore.weights`, which reads the same keys).
 const KeyTable<ObjectiveWeights>& ObjectiveWeightKeys();
-// The key tables of design, design.weights, design.constraints, design.algorithm.
+// The key tables of design, design.weights, design.constraints, design.algorithm (the ride target's:
+// RideTargetKeyDocs).
 std::vector<KeySectionDoc> DesignKeyDocs();
 
 }  // namespace pneushield

@@ -101,12 +101,20 @@ struct DesignSearchResult {
 WindshieldParams ApplyDesignVariables(const WindshieldParams& base, const std::vector<DesignVariable>& variables,
                                       const std::vector<double>& values, int subunit_count);
 
+// Scores one design (as DesignEvaluator::Evaluate): the search needs only the objective, the failure flag and
+// the constraints' feasibility and relative violation. Must be thread-safe and deterministic.
+using DesignScorer = std::function<DesignEvaluation(const WindshieldParams&)>;
+
 // One count. Thread-safe (evaluator is shared, the optimisation is local to the call).
 CountDesign OptimizeSubunitCount(const DesignEvaluator& evaluator, const DesignStudy& study, int subunit_count);
+CountDesign OptimizeSubunitCount(const DesignScorer& scorer, const DesignStudy& study, int subunit_count);
 
 // Every count in [min, max], `threads` counts at a time. on_count_done is called from the worker
 // thread that finished a count (may be empty; must be thread-safe).
 DesignSearchResult RunDesignSearch(const DesignEvaluator& evaluator, const DesignStudy& study, int threads,
+                                   const std::function<void(const CountDesign&)>& on_count_done = {});
+// The same search over any scorer (the ride target's train in the loop).
+DesignSearchResult RunDesignSearch(const DesignScorer& scorer, const DesignStudy& study, int threads,
                                    const std::function<void(const CountDesign&)>& on_count_done = {});
 
 }  // namespace pneushield
