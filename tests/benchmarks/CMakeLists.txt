@@ -5,4 +5,6 @@ foreach(source ${PNEUSHIELD_BENCH_SOURCES})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE pneushield::core benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE PNEUSHIELD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # The app's private headers (the ride design's evaluator).
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
 endforeach()
