@@ -22,9 +22,10 @@ const KeyTable<DesignConfig>& DesignKeys() {
        CustomKey<S>("target", "–", "(required)",
                     "`{\"files\": [...], \"force_sign\", \"amplitude_tolerance\" (0.15)}` measured damper CSVs "
                     "through the loops pipeline; `{\"maxwell\": {damper keys}}`; `{\"table\": [{\"frequency_Hz\", "
-                    "\"k_storage_N_per_m\", \"c_eq_Ns_per_m\"[, \"amplitude_m\"]}]}`",
+                    "\"k_storage_N_per_m\", \"c_eq_Ns_per_m\"[, \"amplitude_m\"]}]}`; or the ride form `{\"kind\": \"ride\", "
+                    "...}` (see `design.target.ride`)",
                     "the response to match; interpolated in log K', log C_eq vs log f (monotone cubic), never "
-                    "extrapolated"),
+                    "extrapolated; the ride form: the ride indices of the train of the `vehicle` section to minimise"),
        NumberArrayKey("amplitudes_m", &S::amplitudes_m, "m", Positive(), "stroke amplitudes of the target (at least one)"),
        CustomKey<S>("band_Hz", "Hz", "[0.5, 3]", "[lo, hi], 0 < lo < hi", "frequency band of the match"),
        IntegerKey("frequency_points", &S::frequency_points, Within(1, 200, false, false),

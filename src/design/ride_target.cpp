@@ -97,7 +97,7 @@ const KeyTable<RideSearchGrid>& GridKeys() {
   static const KeyTable<S> table(
       "design.target.search_grid",
       {NumberKey("f_min_Hz", &S::f_min_Hz, "Hz", Positive(), "lower end of the search's frequency grid"),
-       NumberKey("f_max_Hz", &S::f_max_Hz, "Hz", AnyValue(), "upper end (the track is synthesised to the analysis grid's)")
+       NumberKey("f_max_Hz", &S::f_max_Hz, "Hz", AnyValue(), "upper end of the search's frequency grid")
            .Allowed("must exceed f_min_Hz"),
        NumberKey("df_Hz", &S::df_Hz, "Hz", Positive(), "step; more than 1e5 points is refused")});
   return table;
