@@ -17,6 +17,10 @@ packages=(build-essential cmake git pkg-config
           libceres-dev libnlopt-cxx-dev libeigen3-dev libsundials-dev nlohmann-json3-dev
           libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev gnuplot-nox libgsl-dev
           libzip-dev libxml2-dev libsuitesparse-dev)
+# The test suite renders report.html in headless Chromium; the tool itself does not need it.
+for option in ${cmake_options[@]+"${cmake_options[@]}"}; do
+  [ "$option" = "-DPNEUSHIELD_BUILD_TESTS=ON" ] && packages+=(chromium)
+done
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")

@@ -1,8 +1,10 @@
 // The run and validate functions of each job kind (the kinds themselves: config/experiment_kinds.hpp).
 #include "pneushield/app/job_kinds.hpp"
 
+#include <filesystem>
 #include <iterator>
 
+#include "pneushield/app/job_reports.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/core/error.hpp"
 
@@ -13,12 +15,17 @@ struct JobFunctions {
   const char* kind;
   int (*run)(const ExperimentConfig&, const RunContext&);
   void (*validate)(const ExperimentConfig&);
+  KeyNumbersReader report;
 };
 constexpr JobFunctions kJobFunctions[] = {
-    {"simulate", &RunSimulateJob, &ValidateSimulateJob}, {"characterize", &RunCharacterizeJob, &ValidateCharacterizeJob},
-    {"loops", &RunLoopsJob, &ValidateLoopsJob},          {"fit", &RunFitJob, &ValidateFitJob},
-    {"design", &RunDesignJob, &ValidateDesignJob},       {"explore", &RunExploreJob, &ValidateExploreJob},
-    {"vehicle", &RunVehicleJob, &ValidateVehicleJob},    {"contact", &RunContactJob, &ValidateContactJob}};
+    {"simulate", &RunSimulateJob, &ValidateSimulateJob, &SimulateReport},
+    {"characterize", &RunCharacterizeJob, &ValidateCharacterizeJob, &CharacterizeReport},
+    {"loops", &RunLoopsJob, &ValidateLoopsJob, &LoopsReport},
+    {"fit", &RunFitJob, &ValidateFitJob, &FitReport},
+    {"design", &RunDesignJob, &ValidateDesignJob, &DesignReport},
+    {"explore", &RunExploreJob, &ValidateExploreJob, &ExploreReport},
+    {"vehicle", &RunVehicleJob, &ValidateVehicleJob, &VehicleReport},
+    {"contact", &RunContactJob, &ValidateContactJob, &ContactReport}};
 
 std::vector<JobKind> MakeJobKinds() {
   std::vector<JobKind> kinds;
@@ -29,8 +36,9 @@ std::vector<JobKind> MakeJobKinds() {
       if (declared.name == f.kind) {
         k.run = f.run;
         k.validate = f.validate;
+        k.report = f.report;
       }
-    PNEUSHIELD_CHECK(k.run && k.validate) << "kind \"" << declared.name
+    PNEUSHIELD_CHECK(k.run && k.validate && k.report) << "kind \"" << declared.name
                                           << "\" (config/experiment_kinds.cpp) has no functions in src/app/job_kinds.cpp";
     kinds.push_back(k);
   }
@@ -53,7 +61,12 @@ const JobKind& FindJobKind(const std::string& name) {
 }
 
 int RunExperiment(const ExperimentConfig& config, const RunContext& context) {
-  return FindJobKind(config.kind).run(config, context);
+  const JobKind& kind = FindJobKind(config.kind);
+  const int code = kind.run(config, context);
+  // After the job's own outputs are in place (also when some did not converge: they are written and
+  // marked), from those outputs alone.
+  if (std::filesystem::is_directory(context.out_dir)) WriteHtmlReport(context.out_dir, kind.name, kind.report);
+  return code;
 }
 
 void ValidateExperiment(const ExperimentConfig& config) { FindJobKind(config.kind).validate(config); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -104,7 +105,55 @@ std::vector<std::string> ListFiles(const fs::path& dir) {
   return files;
 }
 
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read '" + path.string() + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    lines.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return lines;
+}
+
+// Up to 40 characters either side of position pos.
+std::string Excerpt(const std::string& line, std::size_t pos) {
+  constexpr std::size_t kContext = 40;
+  const std::size_t from = pos > kContext ? pos - kContext : 0;
+  std::string text = line.substr(from, 2 * kContext);
+  return "\"" + std::string(from > 0 ? "..." : "") + text + (from + 2 * kContext < line.size() ? "..." : "") + "\"";
+}
+
 }  // namespace
+
+std::vector<std::string> CompareTextLines(const std::string& original, const std::string& reproduced,
+                                          std::size_t max_listed, std::size_t* unlisted) {
+  std::vector<std::string> out;
+  std::size_t extra = 0;
+  const std::vector<std::string> a = Lines(original), b = Lines(reproduced);
+  if (a.size() != b.size()) out.push_back(std::to_string(a.size()) + " lines vs " + std::to_string(b.size()));
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    if (a[i] == b[i]) continue;
+    if (out.size() >= max_listed) {
+      ++extra;
+      continue;
+    }
+    std::size_t pos = 0;
+    while (pos < a[i].size() && pos < b[i].size() && a[i][pos] == b[i][pos]) ++pos;
+    out.push_back("line " + std::to_string(i + 1) + ": " + Excerpt(a[i], pos) + " vs " + Excerpt(b[i], pos));
+  }
+  if (unlisted) *unlisted = extra;
+  return out;
+}
 
 std::vector<std::string> CompareTables(const Table& a, const Table& b, std::size_t max_listed, std::size_t* unlisted) {
   std::vector<std::string> out;
@@ -158,7 +207,7 @@ std::string RunComparison::Report() const {
   for (const auto& m : missing) out << "  " << m << ": missing in the reproduction\n";
   for (const auto& e : extra) out << "  " << e << ": only in the reproduction\n";
   if (equal()) {
-    out << "reproduced: " << files.size() << " tables and JSON outputs equal";
+    out << "reproduced: " << files.size() << " tables, JSON outputs and reports equal";
   } else {
     out << "NOT reproduced: " << differing << " of " << files.size() << " files differ";
     if (!missing.empty()) out << ", " << missing.size() << " missing";
@@ -185,7 +234,9 @@ RunComparison CompareRunFolders(const fs::path& original, const fs::path& reprod
     const std::string name = fs::path(file).filename().string();
     return std::find(options.skipped_files.begin(), options.skipped_files.end(), name) != options.skipped_files.end();
   };
-  auto compared = [&](const std::string& file) { return EndsWith(file, ".csv") || EndsWith(file, ".json"); };
+  auto compared = [&](const std::string& file) {
+    return EndsWith(file, ".csv") || EndsWith(file, ".json") || EndsWith(file, ".html");
+  };
   const auto a_files = ListFiles(original);
   const auto b_files = ListFiles(reproduced);
   const std::set<std::string> b_set(b_files.begin(), b_files.end());
@@ -212,6 +263,9 @@ RunComparison CompareRunFolders(const fs::path& original, const fs::path& reprod
     if (EndsWith(file, ".csv")) {
       fc.differences = CompareTables(ReadCsvFile(original / file), ReadCsvFile(reproduced / file),
                                      options.max_differences_per_file, &fc.unlisted_differences);
+    } else if (EndsWith(file, ".html")) {
+      fc.differences = CompareTextLines(ReadText(original / file), ReadText(reproduced / file),
+                                        options.max_differences_per_file, &fc.unlisted_differences);
     } else {
       auto all = CompareJson(ReadJsonFile(original / file), ReadJsonFile(reproduced / file), options, "", replacements);
       if (all.size() > options.max_differences_per_file) {

@@ -8,6 +8,7 @@
 
 #include "pneushield/app/run_context.hpp"
 #include "pneushield/config/experiment_kinds.hpp"
+#include "pneushield/report/html_report.hpp"
 
 namespace pneushield {
 
@@ -16,6 +17,8 @@ struct JobKind : ExperimentKind {
   // Parses every section `run` parses (each variant applied on the base config), runs nothing; throws
   // InputError with the message the run would give.
   void (*validate)(const ExperimentConfig&) = nullptr;
+  // The key numbers of the run's report.html, read from the files the run wrote (app/job_reports.hpp).
+  KeyNumbersReader report = nullptr;
 };
 
 // Every kind, in the order of ExperimentKindList().

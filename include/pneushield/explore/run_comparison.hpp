@@ -6,7 +6,8 @@
 // from run to run by nature are skipped: the keys in skipped_keys at any depth (timings, host,
 // thread count) and keys with a suffix in skipped_key_suffixes ("search_wall_time_s") and the files in skipped_files (provenance, the explore journal whose line order
 // follows the thread schedule, the comparison's own report). Strings equal up to the folder name
-// (a path that mentions the run's own folder) compare equal. Other files (SVG plots) are listed as
+// (a path that mentions the run's own folder) compare equal. HTML pages (report.html) compare line by
+// line, exactly: the page leaves out what changes from run to run. Other files (SVG plots) are listed as
 // not compared.
 #include <cstddef>
 #include <filesystem>
@@ -38,9 +39,9 @@ struct FileComparison {
 };
 
 struct RunComparison {
-  std::vector<FileComparison> files;        // compared files (CSV and JSON), sorted by name
-  std::vector<std::string> missing;         // CSV/JSON outputs of the original the reproduction lacks
-  std::vector<std::string> extra;           // CSV/JSON outputs only the reproduction has
+  std::vector<FileComparison> files;        // compared files (CSV, JSON, HTML), sorted by name
+  std::vector<std::string> missing;         // CSV/JSON/HTML outputs of the original the reproduction lacks
+  std::vector<std::string> extra;           // CSV/JSON/HTML outputs only the reproduction has
   std::vector<std::string> not_compared;    // other files of the original (plots)
   bool equal() const;
   // Human-readable: one line per difference, then a verdict line.
@@ -52,6 +53,11 @@ struct RunComparison {
 // equal. Columns must match by name and order.
 std::vector<std::string> CompareTables(const Table& original, const Table& reproduced, std::size_t max_listed,
                                        std::size_t* unlisted = nullptr);
+
+// Line-by-line differences of two texts ("line 12: \"...<td>0.581</td>...\" vs \"...<td>0.582</td>...\"",
+// 40 characters either side of the first differing one); empty when equal.
+std::vector<std::string> CompareTextLines(const std::string& original, const std::string& reproduced, std::size_t max_listed,
+                                          std::size_t* unlisted = nullptr);
 
 // Leaf-by-leaf differences of two JSON values ("best.c_eq[0].index: 12 vs 13"); `path` prefixes the
 // messages. path_replacements: pairs (from, to) applied to strings of `reproduced` first.
