@@ -207,7 +207,9 @@ std::vector<ReportSection> FitReport(const ReportInputs& in) {
     t.columns = {"parameter", "estimate", "± standard error", "relative standard error", "at a bound"};
     for (auto it = summary["parameters"].begin(); it != summary["parameters"].end(); ++it) {
       const nlohmann::json& p = it.value();
-      const double value = p.value("value", NAN), se = p.contains("std_error") && p["std_error"].is_number() ? p["std_error"].get<double>() : NAN;
+      // NaN is written as null.
+      auto number = [&](const char* key) { return p.contains(key) && p[key].is_number() ? p[key].get<double>() : NAN; };
+      const double value = number("value"), se = number("std_error");
       t.rows.push_back({it.key(), FormatReportNumber(value), std::isnan(se) ? "–" : FormatReportNumber(se),
                         std::isnan(se) || value == 0 ? "–" : FormatReportNumber(std::abs(se / value)),
                         p.value("at_bound", false) ? "yes" : "no"});
@@ -224,7 +226,7 @@ std::vector<ReportSection> FitReport(const ReportInputs& in) {
   if (summary.is_object() && summary.contains("warnings") && summary["warnings"].is_array())
     for (const auto& w : summary["warnings"])
       if (w.is_string()) s.paragraphs.push_back("Warning: " + w.get<std::string>());
-  for (const auto& svg : {"plots/residuals.svg"}) s.figures.push_back(svg);
+  s.figures.push_back("plots/residuals.svg");
   return {s};
 }
 

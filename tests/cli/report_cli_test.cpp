@@ -11,6 +11,7 @@
 #include <map>
 
 #include "cli_support.hpp"
+#include "pneushield/app/run_context.hpp"
 #include "pneushield/config/experiment.hpp"
 #include "pneushield/report/html_report.hpp"
 #include "pneushield/report/output.hpp"

@@ -65,6 +65,38 @@ TEST(CompareJson, SkipsExecutionFactsAndComparesTheRestExactly) {
   EXPECT_TRUE(CompareJson(a, b, options).empty());
 }
 
+TEST(CompareTextLines, NamesTheLineAndShowsTheDifferenceInContext) {
+  const std::string a = "<html>\n<tr><td>M2</td><td>2.345</td></tr>\n</html>\n";
+  EXPECT_TRUE(CompareTextLines(a, a, 10).empty());
+  std::string b = a;
+  b.replace(b.find("2.345"), 5, "2.346");
+  EXPECT_EQ(CompareTextLines(a, b, 10),
+            std::vector<std::string>{"line 2: \"<tr><td>M2</td><td>2.345</td></tr>\" vs \"<tr><td>M2</td><td>2.346</td></tr>\""});
+  const std::string long_line = std::string(100, 'x') + "1" + std::string(100, 'y');
+  std::string changed = long_line;
+  changed[100] = '2';
+  EXPECT_EQ(CompareTextLines(long_line, changed, 10),
+            std::vector<std::string>{"line 1: \"..." + std::string(40, 'x') + "1" + std::string(39, 'y') + "...\" vs \"..." +
+                                     std::string(40, 'x') + "2" + std::string(39, 'y') + "...\""});
+  EXPECT_EQ(CompareTextLines(a, a + "more\n", 10), std::vector<std::string>{"3 lines vs 4"});
+  std::size_t unlisted = 0;
+  EXPECT_EQ(CompareTextLines("1\n2\n3\n", "4\n5\n6\n", 1, &unlisted).size(), 1u);
+  EXPECT_EQ(unlisted, 2u);
+}
+
+TEST(CompareRunFolders, ComparesReportPagesExactly) {
+  ScratchDir dir;
+  for (const char* run : {"a", "b"}) {
+    fs::create_directories(dir / run);
+    WriteText(dir / run / "report.html", "<p>1.25</p>\n");
+  }
+  EXPECT_TRUE(CompareRunFolders(dir / "a", dir / "b").equal());
+  WriteText(dir / "b" / "report.html", "<p>1.26</p>\n");
+  const RunComparison c = CompareRunFolders(dir / "a", dir / "b");
+  EXPECT_FALSE(c.equal());
+  EXPECT_NE(c.Report().find("report.html: line 1: \"<p>1.25</p>\" vs \"<p>1.26</p>\""), std::string::npos) << c.Report();
+}
+
 TEST(CompareRunFolders, ReportsMissingAndExtraOutputsAndIgnoresThePlotsAndJournal) {
   ScratchDir dir;
   for (const char* run : {"a", "b"}) {

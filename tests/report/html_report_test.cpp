@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pneushield/core/error.hpp"
+
 #include "cli/cli_support.hpp"
 
 namespace pneushield {
@@ -75,7 +77,7 @@ class HtmlReport : public ::testing::Test {
     WriteText(dir_ / "a.csv", FormatCsv(a));
     WriteText(dir_ / "sub/b c.csv", FormatCsv(a));
     WriteText(dir_ / "plots/first.svg", Svg("first figure"));
-    WriteText(dir_ / "sub/plots/residuals.svg", Svg("residuals & more"));
+    WriteText(dir_ / "sub/plots/residuals.svg", Svg("residuals &amp; more"));
     WriteText(dir_ / ".staging/plots/hidden.svg", Svg("hidden"));
     WriteText(dir_ / ".staging/hidden.csv", FormatCsv(a));
   }
