@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 
+#include "pneushield/app/job_reports.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/explore/explore.hpp"
@@ -239,6 +240,8 @@ int RunMergeCommand(const std::vector<fs::path>& shard_dirs, const RunContext& c
   const nlohmann::json execution = {{"seconds", seconds}, {"merged_shards", merged_from}};
   const nlohmann::json summary = WriteExploreOutputs(staged.staging(), plan, merged, Shard{}, execution, context);
   staged.Commit();
+  // The merge writes what the unsharded run writes, its report included.
+  WriteHtmlReport(context.out_dir, "explore", &ExploreReport);
   LogOutcome(LogStream(context), "merge of " + std::to_string(shards.size()) + " shards", summary, context.out_dir);
   return CountFailures(merged) ? kExitNotConverged : kExitOk;
 }

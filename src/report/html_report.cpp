@@ -340,7 +340,14 @@ std::string RenderHtmlReport(const fs::path& run_dir, const std::string& kind, K
   html += "<section>\n<h2>Data files</h2>\n<ul class=\"files\" id=\"data-files\">\n";
   std::vector<std::string> data = FilesWithExtension(run_dir, ".csv");
   for (const auto& j : FilesWithExtension(run_dir, ".json")) data.push_back(j);
-  for (const auto& f : data) html += "<li>" + Link(f) + "</li>\n";
+  // Not the files `reproduce` skips: the explore journal (resume state, which a merge of shards does
+  // not have), provenance.json (linked below) and a reproduction's own record.
+  static const RunComparisonOptions kReproduce;
+  for (const auto& f : data) {
+    const std::string name = fs::path(f).filename().string();
+    if (std::find(kReproduce.skipped_files.begin(), kReproduce.skipped_files.end(), name) == kReproduce.skipped_files.end())
+      html += "<li>" + Link(f) + "</li>\n";
+  }
   html += "</ul>\n</section>\n";
 
   html += "<section>\n<h2>Resolved config</h2>\n<p>" + Link("config.resolved.json") +

@@ -77,7 +77,8 @@ ReportTable CsvReportTable(const std::filesystem::path& run_dir, const std::stri
 std::string InlineSvg(const std::string& svg_text, const std::string& id_prefix);
 
 // The page for the run folder (reads config.resolved.json, summary.json, provenance.json and every
-// .svg/.csv/.json under it; hidden entries skipped). reader may be null (no key numbers).
+// .svg/.csv/.json under it; hidden entries and the files `reproduce` skips, such as the explore
+// journal, left out of the file list). reader may be null (no key numbers).
 std::string RenderHtmlReport(const std::filesystem::path& run_dir, const std::string& kind, KeyNumbersReader reader);
 // RenderHtmlReport written atomically to run_dir/report.html.
 void WriteHtmlReport(const std::filesystem::path& run_dir, const std::string& kind, KeyNumbersReader reader);
