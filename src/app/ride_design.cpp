@@ -8,6 +8,7 @@
 #include "pneushield/core/error.hpp"
 #include "pneushield/vehicle/frequency_response.hpp"
 #include "pneushield/vehicle/train_config.hpp"
+#include "vehicle_job_analyses.hpp"
 #include "vehicle_job_channels.hpp"
 #include "vehicle_job_config.hpp"
 
@@ -137,11 +138,19 @@ RideSpectra RideFrequencyDomain(const vehicle::TrainParams& train, const vehicle
                                 const vehicle::DescribingFunction* describing_function) {
   RideSpectra out;
   vehicle::LinearTrainModel analysed = model;
-  // The windshield's linearisation. The describing function is applied here (computed when not given); without
-  // subunits (traditional windshield, dampers) there is nothing to apply it to.
+  // The windshield's linearisation. Statistical: the whole train at the amplitudes its response gives (the
+  // subunits, the bilinear dampers and a tabulated contact); otherwise the describing function at the fixed
+  // amplitude, applied here (computed when not given); without subunits (traditional windshield, dampers)
+  // there is nothing to apply it to.
   const bool has_subunits = train.intercar.element == vehicle::IntercarElement::kWindshield;
   std::optional<vehicle::DescribingFunction> own;
-  if (spec.windshield_amplitude_m && has_subunits) {
+  if (spec.linearization == vehicle_job::Linearization::kStatistical) {
+    vehicle::StatisticalResult linearized =
+        vehicle_job::Statistical(train, model, track, spec.f_min_Hz, spec.f_max_Hz, spec.df_Hz);
+    if (!linearized.converged)
+      throw NumericalError("analysis.frequency_domain.linearization = \"statistical\": " + linearized.message);
+    analysed = std::move(linearized.frequency_model);
+  } else if (spec.windshield_amplitude_m && has_subunits) {
     if (!describing_function) {
       own = SpecDescribingFunction(train.intercar.windshield, spec);
       describing_function = &*own;

@@ -43,11 +43,11 @@ struct PlotSpec {
   bool log_x = false, log_y = false;
   std::vector<PlotSeries> series;
   // Named x tics (category labels, shown literally and rotated) replacing the numeric ones; empty: numeric.
-  std::vector<std::pair<double, std::string>> x_tick_labels;
+  std::vector<std::pair<double, std::string>> x_tick_labels = {};  // default member initialisers: positional PlotSpec{...} may stop early
   // Axis ranges (low, high); empty: from the data (AxisRangesOf).
-  std::optional<std::pair<double, double>> x_range, y_range;
-  std::vector<ReferenceLine> reference_lines;
-  std::vector<PlotLabel> labels;
+  std::optional<std::pair<double, double>> x_range = std::nullopt, y_range = std::nullopt;
+  std::vector<ReferenceLine> reference_lines = {};
+  std::vector<PlotLabel> labels = {};
 };
 
 struct HeatmapSpec {
