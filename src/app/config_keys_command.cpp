@@ -1,6 +1,9 @@
 #include "pneushield/app/config_keys.hpp"
 
+#include <algorithm>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "pneushield/config/experiment.hpp"
@@ -45,6 +48,59 @@ std::vector<KeySectionDoc> ConfigKeySections() {
                     FitKeyDocs(), vehicle::VehicleKeyDocs(), VehicleAnalysisKeyDocs(), ContactJobKeyDocs()})
     for (auto& section : part) all.push_back(std::move(section));
   return all;
+}
+
+std::string UnknownConfigKeyReason(const std::string& kind, const std::string& dotted_key) {
+  // The sections this kind reads, by path ("" for the top level); a section declared for one kind
+  // ("analysis (kind contact)") stands in for the plain one of that path.
+  std::map<std::string, std::vector<std::string>> keys_of;
+  std::set<std::string> kind_specific;
+  const std::string kind_suffix = " (kind " + kind + ")";
+  for (const KeySectionDoc& s : ConfigKeySections()) {
+    std::string path = s.path == "top" ? "" : s.path;
+    const std::size_t paren = path.find(" (kind ");
+    if (paren != std::string::npos) {
+      if (path.substr(paren) != kind_suffix) continue;
+      path = path.substr(0, paren);
+      keys_of[path].clear();
+      kind_specific.insert(path);
+    } else if (kind_specific.count(path)) {
+      continue;
+    }
+    for (const KeyDoc& k : s.keys) keys_of[path].push_back(k.name);
+  }
+  // Module sections other kinds read are no keys of this kind.
+  const ExperimentKind* declared = FindExperimentKind(kind);
+  std::set<std::string> foreign;
+  for (const ExperimentKind& k : ExperimentKindList())
+    for (const std::string& section : k.sections)
+      if (!declared || std::find(declared->sections.begin(), declared->sections.end(), section) == declared->sections.end())
+        foreign.insert(section);
+
+  std::string path;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = dotted_key.find('.', start);
+    const std::string part = dotted_key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string here = path.empty() ? part : path + "." + part;
+    const auto section = keys_of.find(path);
+    if (section == keys_of.end()) return "";  // inside a key whose content the tables do not declare
+    const std::vector<std::string>& keys = section->second;
+    if (std::find(keys.begin(), keys.end(), part) == keys.end())
+      return "unknown key" + (path.empty() ? std::string() : " of section " + path) + " (valid here: " + Join(keys) + ")";
+    if (path.empty() && foreign.count(part)) return "section " + part + " is not read by kind \"" + kind + "\"";
+    if (dot == std::string::npos) return "";
+    path = here;
+    start = dot + 1;
+  }
+}
+
+void CheckVariantGridKeys(const ExperimentConfig& config) {
+  for (const VariantGrid& grid : config.variant_grids)
+    for (const std::string& key : grid.keys) {
+      const std::string reason = UnknownConfigKeyReason(config.kind, key);
+      if (!reason.empty()) throw InputError(grid.path + "." + key + ": " + reason);
+    }
 }
 
 std::string ConfigKeysMarker(const std::string& path) { return "<!-- config-keys " + path + " -->"; }

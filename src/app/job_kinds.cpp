@@ -3,6 +3,7 @@
 
 #include <iterator>
 
+#include "pneushield/app/config_keys.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/core/error.hpp"
 
@@ -53,9 +54,15 @@ const JobKind& FindJobKind(const std::string& name) {
 }
 
 int RunExperiment(const ExperimentConfig& config, const RunContext& context) {
-  return FindJobKind(config.kind).run(config, context);
+  const JobKind& kind = FindJobKind(config.kind);
+  CheckVariantGridKeys(config);
+  return kind.run(config, context);
 }
 
-void ValidateExperiment(const ExperimentConfig& config) { FindJobKind(config.kind).validate(config); }
+void ValidateExperiment(const ExperimentConfig& config) {
+  const JobKind& kind = FindJobKind(config.kind);
+  CheckVariantGridKeys(config);
+  kind.validate(config);
+}
 
 }  // namespace pneushield

@@ -58,7 +58,20 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
   std::vector<CaseResult> cases(keys.size());
   // The tables and plots name the first variant's channels (every variant has the same train layout).
   vehicle_job::TrainChannels channels;
-  ProgressReporter progress("vehicle", keys.size(), context.progress);
+  // Progress: the cases, then one critical-speed scan per variant with eigen analysis and one stability
+  // analysis per variant that asks for it; beside the count, the simulated seconds of time domain.
+  std::size_t progress_total = keys.size();
+  double simulated_total_s = 0.0;
+  for (const VariantSetup& v : variants) {
+    if (v.analysis.eigen.enabled) ++progress_total;
+    if (v.analysis.nonlinear_stability.enabled) ++progress_total;
+    if (v.analysis.time_domain.enabled)
+      simulated_total_s += static_cast<double>(v.analysis.speeds_km_h.size()) *
+                           (v.analysis.time_domain.warmup_s + v.analysis.time_domain.duration_s);
+  }
+  ProgressReporter progress("vehicle", progress_total, context.progress);
+  if (simulated_total_s > 0.0) progress.SetMeasure("simulated_s", simulated_total_s);
+  const auto on_simulated = [&progress](double seconds) { progress.AdvanceMeasure(seconds); };
   // Cases are independent (own model, own profile from the fixed seed): identical for any thread count.
   ParallelFor(static_cast<int>(keys.size()), context.threads, [&](int k) {
     const CaseKey& key = keys[static_cast<std::size_t>(k)];
@@ -74,20 +87,24 @@ int RunVehicleJob(const ExperimentConfig& config, const RunContext& context) {
       c.fd = vehicle_job::FrequencyDomain(v.train, model, v.track, fd.f_min_Hz, fd.f_max_Hz, fd.df_Hz,
                                           fd.windshield_amplitude_m);
     if (v.analysis.time_domain.enabled)
-      c.td = vehicle_job::RunTimeDomain(v.analysis.time_domain, fd, v.track, v.train, model);
+      c.td = vehicle_job::RunTimeDomain(v.analysis.time_domain, fd, v.track, v.train, model, on_simulated);
     progress.Advance();
   });
   // Critical speeds need scans beyond the listed speeds: one per variant, serial over variants.
   std::vector<std::optional<double>> critical(variants.size());
   ParallelFor(static_cast<int>(variants.size()), context.threads, [&](int v) {
     const VariantSetup& vs = variants[static_cast<std::size_t>(v)];
-    if (vs.analysis.eigen.enabled)
-      critical[static_cast<std::size_t>(v)] =
-          vehicle_job::CriticalSpeed(vs.train, vs.analysis.eigen.critical_speed_max_km_h * kKmh);
+    if (!vs.analysis.eigen.enabled) return;
+    critical[static_cast<std::size_t>(v)] =
+        vehicle_job::CriticalSpeed(vs.train, vs.analysis.eigen.critical_speed_max_km_h * kKmh);
+    progress.Advance();
   });
   // The ramp-down and the bifurcation diagram, per variant where asked.
   std::vector<vehicle_job::StabilityResult> stability(variants.size());
-  for (std::size_t v = 0; v < variants.size(); ++v) stability[v] = vehicle_job::RunStability(variants[v], context.threads);
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    stability[v] = vehicle_job::RunStability(variants[v], context.threads);
+    if (variants[v].analysis.nonlinear_stability.enabled) progress.Advance();
+  }
   progress.Finish();
   for (CaseResult& c : cases) c.transmissibility = vehicle_job::TransmissibilityOf(c, channels);
 

@@ -13,7 +13,8 @@ namespace pneushield::vehicle_job {
 
 TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec& fd,
                              const vehicle::TrackSection& track_section, const vehicle::TrainParams& train,
-                             const vehicle::LinearTrainModel& model) {
+                             const vehicle::LinearTrainModel& model,
+                             const std::function<void(double seconds)>& on_simulated) {
   TimeDomainRide out;
   const double speed = model.speed_m_s;
   vehicle::TrackSection track = track_section;
@@ -34,8 +35,17 @@ TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec
   options.warmup_s = td.warmup_s;
   options.sample_rate_Hz = td.sample_rate_Hz;
   options.rtol = td.rtol;
+  double reported_s = 0.0;  // simulated time passed to on_simulated so far
+  if (on_simulated)
+    options.on_output_time = [&](double t) {
+      if (t - reported_s < 1.0) return;
+      on_simulated(t - reported_s);
+      reported_s = t;
+    };
   const auto start = std::chrono::steady_clock::now();
   const vehicle::TimeDomainResult r = vehicle::SimulateTimeDomain(model, vehicle::ProfileInputs(model, profile), options);
+  // The rest of the span, also when the run stopped early: the work of this case is done.
+  if (on_simulated) on_simulated(td.warmup_s + td.duration_s - reported_s);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.ok = r.ok;
   out.message = r.message;

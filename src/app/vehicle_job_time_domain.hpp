@@ -1,6 +1,7 @@
 #pragma once
 // The vehicle job's time domain: one run of the train over its synthesised track, reduced to the ride
 // values per channel (windowed Sperling, 5-s RMS, Welch spectra) and, where asked, the time histories.
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -41,7 +42,11 @@ struct TimeDomainRide {
   std::vector<double> guiding_distance_m, guiding_force_N;
 };
 
+// on_simulated: called with the simulated seconds gained since its last call (warm-up included), about
+// once per simulated second and once at the end so that the calls add up to warmup_s + duration_s
+// (also when the run stops early). May be empty.
 TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec& fd, const vehicle::TrackSection& track,
-                             const vehicle::TrainParams& train, const vehicle::LinearTrainModel& model);
+                             const vehicle::TrainParams& train, const vehicle::LinearTrainModel& model,
+                             const std::function<void(double seconds)>& on_simulated = {});
 
 }  // namespace pneushield::vehicle_job

@@ -69,7 +69,7 @@ int RunWithConfigErrors(const pneushield::ExperimentConfig& config, const RunCon
   } catch (const pneushield::InputError& error) {
     const std::string message = error.what();
     std::vector<std::string> sections = pneushield::FindJobKind(config.kind).sections;
-    sections.insert(sections.end(), {"output", "excitation"});
+    sections.insert(sections.end(), {"output", "excitation", "variants"});
     for (const std::string& prefix : sections) {
       if (!config.source.empty() && message.rfind(prefix, 0) == 0 && message.size() > prefix.size() &&
           (message[prefix.size()] == '.' || message[prefix.size()] == ':' || message[prefix.size()] == ' ' ||
@@ -77,6 +77,32 @@ int RunWithConfigErrors(const pneushield::ExperimentConfig& config, const RunCon
         throw pneushield::InputError(config.source.string() + ": " + message);
     }
     throw;
+  }
+}
+
+// `validate`: one line per variant (grids expanded), its label and what it changes, in the form --set
+// takes: the section overrides, then the `set` entries, grid keys in the order written.
+void PrintVariants(const pneushield::ExperimentConfig& config, std::ostream& out) {
+  if (config.variants.empty()) return;
+  std::vector<std::string> written_order;
+  for (const auto& grid : config.variant_grids)
+    for (const auto& key : grid.keys)
+      if (std::find(written_order.begin(), written_order.end(), key) == written_order.end()) written_order.push_back(key);
+  out << "  " << config.variants.size() << " variant" << (config.variants.size() == 1 ? "" : "s") << ":\n";
+  for (const auto& v : config.variants) {
+    std::vector<std::string> settings;
+    for (const auto& item : v.overrides.items())
+      if (item.key() != "set") settings.push_back(item.key() + "=" + item.value().dump());
+    if (v.overrides.contains("set")) {
+      const nlohmann::json& set = v.overrides["set"];
+      for (const auto& key : written_order)
+        if (set.contains(key)) settings.push_back(key + "=" + set[key].dump());
+      for (const auto& item : set.items())
+        if (std::find(written_order.begin(), written_order.end(), item.key()) == written_order.end())
+          settings.push_back(item.key() + "=" + item.value().dump());
+    }
+    out << "    " << v.label << ": " << (settings.empty() ? std::string("(the base config)") : pneushield::Join(settings, ", "))
+        << "\n";
   }
 }
 
@@ -245,6 +271,7 @@ int Main(int argc, char** argv) {
         std::cout << ", " << config.excitation.frequencies_Hz.size() << " frequencies x "
                   << config.excitation.amplitudes.size() << " amplitudes";
       std::cout << ")\n";
+      PrintVariants(config, std::cout);
       return 0;
     }
     return RunWithConfigErrors(config, MakeContext("run", *o, args, DefaultOut(*o, &config)));

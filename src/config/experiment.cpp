@@ -116,10 +116,12 @@ const KeyTable<ExperimentConfig>& TopKeys() {
          CustomKey<S>("variants", "–", "none",
                       "kinds " + Join(KindsWithVariants(), " and ") +
                           " (other kinds refuse the key): `[{\"label\": \"...\", <overrides of top-level sections>, "
-                          "\"set\": {\"dotted.key\": value}}]`",
+                          "\"set\": {\"dotted.key\": value}}]`; a grid `{\"grid\": {\"dotted.key\": [values], ...}, "
+                          "\"label\": \"... {dotted.key} ...\"}` alone or as elements of the list",
                       "the overrides are merged over the base config, then each `set` entry is applied like `--set "
-                      "key=value`; one sub-folder per variant plus `comparison.csv`. `validate` checks every variant "
-                      "as it would run"),
+                      "key=value`; one sub-folder per variant plus `comparison.csv`. A grid expands in place to the "
+                      "Cartesian product of its values, the first key varying slowest (docs/config-reference.md "
+                      "\"Variant grids\"). `validate` lists the variants and checks each as it would run"),
          ModuleSectionKey("data", &S::data, "see `data`"),
          ModuleSectionKey("fit", &S::fit, "see `fit`"),
          ModuleSectionKey("design", &S::design, "see `design`"),
@@ -139,7 +141,222 @@ const KeyTable<ExperimentConfig>& TopKeys() {
   return table;
 }
 
+// ---- variants: the list form and grids ------------------------------------------------------------
+
+bool IsGridElement(const nlohmann::json& element) { return element.is_object() && element.contains("grid"); }
+
+// The overrides of a variant (or of every variant of a grid) other than `set`: top-level sections only.
+void CheckVariantOverrides(const nlohmann::json& overrides, const std::string& path) {
+  const std::vector<std::string> top_keys = TopKeys().Names();
+  for (auto it = overrides.begin(); it != overrides.end(); ++it)
+    if (!(it.key() == "set" && it.value().is_object()) &&  // "set": {"dotted.key": value} (VariantConfig)
+        (it.key() == "kind" || it.key() == "variants" ||
+         std::find(top_keys.begin(), top_keys.end(), it.key()) == top_keys.end()))
+      throw InputError(path + "." + it.key() + ": unknown or not overridable key");
+}
+
+// A dotted key a variant may set: no empty part, neither `kind` nor anything under `variants`.
+void CheckSettableKey(const std::string& key, const std::string& path) {
+  if (key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos)
+    throw InputError(path + ": empty key in path");
+  const std::string first = key.substr(0, key.find('.'));
+  if (first == "kind" || first == "variants") throw InputError(path + ": not overridable in a variant");
+}
+
+struct GridAxis {
+  std::string key;
+  std::vector<nlohmann::json> values;
+  std::vector<std::string> texts;  // each value's text in labels: "labels" if given, else GridValueText
+};
+
+std::vector<GridAxis> ReadGridAxes(const nlohmann::json& grid, const std::string& path) {
+  std::vector<GridAxis> axes;
+  auto add = [&](const std::string& key, const nlohmann::json& values, const nlohmann::json* labels) {
+    const std::string where = path + "." + key;
+    CheckSettableKey(key, where);
+    for (const GridAxis& a : axes)
+      if (a.key == key) throw InputError(where + ": grid key given twice");
+    if (!values.is_array()) throw InputError(where + " = " + DescribeJson(values) + ": must be an array of values");
+    if (values.empty()) throw InputError(where + " = []: must list at least one value");
+    GridAxis axis{key, {}, {}};
+    for (const auto& v : values) {
+      axis.values.push_back(v);
+      axis.texts.push_back(GridValueText(v));
+    }
+    if (labels) {
+      if (!labels->is_array() || labels->size() != values.size())
+        throw InputError(where + ": labels = " + DescribeJson(*labels) + ": must be an array of " +
+                         std::to_string(values.size()) + " strings, one per value");
+      for (std::size_t i = 0; i < labels->size(); ++i) {
+        if (!(*labels)[i].is_string())
+          throw InputError(where + ": labels[" + std::to_string(i) + "] = " + DescribeJson((*labels)[i]) +
+                           ": must be a string");
+        axis.texts[i] = (*labels)[i].get<std::string>();
+      }
+    }
+    axes.push_back(std::move(axis));
+  };
+  if (grid.is_object()) {
+    for (auto it = grid.begin(); it != grid.end(); ++it) add(it.key(), it.value(), nullptr);
+  } else if (grid.is_array()) {
+    for (std::size_t j = 0; j < grid.size(); ++j) {
+      const std::string where = path + "[" + std::to_string(j) + "]";
+      const nlohmann::json& axis = grid[j];
+      if (!axis.is_object() || !axis.contains("key") || !axis["key"].is_string() || !axis.contains("values"))
+        throw InputError(where + " = " + DescribeJson(axis) +
+                         ": must be an object {\"key\": \"dotted.key\", \"values\": [...], \"labels\": [...] (optional)}");
+      for (auto it = axis.begin(); it != axis.end(); ++it)
+        if (it.key() != "key" && it.key() != "values" && it.key() != "labels")
+          throw InputError(where + "." + it.key() + ": unknown key (valid here: key, values, labels)");
+      add(axis["key"].get<std::string>(), axis["values"], axis.contains("labels") ? &axis["labels"] : nullptr);
+    }
+  } else {
+    throw InputError(path + " = " + DescribeJson(grid) +
+                     ": must be an object {\"dotted.key\": [values]} or an array of {\"key\", \"values\"}");
+  }
+  if (axes.empty()) throw InputError(path + ": a grid needs at least one key");
+  return axes;
+}
+
+// One piece of a label template: literal text, or the index of the grid axis whose value goes there.
+struct LabelPiece {
+  std::string text;
+  int axis = -1;
+};
+
+std::vector<LabelPiece> ParseLabelTemplate(const std::string& label, const std::vector<GridAxis>& axes,
+                                           const std::string& path) {
+  std::vector<LabelPiece> pieces;
+  std::string literal;
+  for (std::size_t i = 0; i < label.size(); ++i) {
+    const char c = label[i];
+    if ((c == '{' || c == '}') && i + 1 < label.size() && label[i + 1] == c) {  // "{{" and "}}": a brace
+      literal += c;
+      ++i;
+      continue;
+    }
+    if (c == '}') throw InputError(path + " = \"" + label + "\": '}' without '{' (write }} for a brace)");
+    if (c != '{') {
+      literal += c;
+      continue;
+    }
+    const std::size_t end = label.find('}', i + 1);
+    if (end == std::string::npos) throw InputError(path + " = \"" + label + "\": '{' without '}' (write {{ for a brace)");
+    const std::string name = label.substr(i + 1, end - i - 1);
+    int axis = -1;
+    std::vector<std::string> keys;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      keys.push_back(axes[a].key);
+      if (axes[a].key == name) axis = static_cast<int>(a);
+    }
+    if (axis < 0)
+      throw InputError(path + ": placeholder {" + name + "} names no grid key (grid keys: " + Join(keys) + ")");
+    if (!literal.empty()) pieces.push_back({literal, -1});
+    literal.clear();
+    pieces.push_back({"", axis});
+    i = end;
+  }
+  if (!literal.empty()) pieces.push_back({literal, -1});
+  return pieces;
+}
+
+// The variants of one grid element (`{"grid": ..., "label": ..., "set": {...}, <section overrides>}`),
+// the first axis varying slowest.
+std::vector<Variant> ExpandGrid(const nlohmann::json& element, const std::string& path, VariantGrid* record) {
+  const std::vector<GridAxis> axes = ReadGridAxes(element["grid"], path + ".grid");
+  nlohmann::json common = element;
+  common.erase("grid");
+  common.erase("label");
+  CheckVariantOverrides(common, path);
+  nlohmann::json common_set = common.contains("set") ? common["set"] : nlohmann::json::object();
+  for (auto it = common_set.begin(); it != common_set.end(); ++it) {
+    CheckSettableKey(it.key(), path + ".set." + it.key());
+    for (const GridAxis& a : axes)
+      if (a.key == it.key()) throw InputError(path + ".set." + it.key() + ": also a grid key (give it in one place)");
+  }
+  std::vector<LabelPiece> pieces;
+  if (element.contains("label")) {
+    if (!element["label"].is_string())
+      throw InputError(path + ".label = " + DescribeJson(element["label"]) + ": must be a string (a label template)");
+    pieces = ParseLabelTemplate(element["label"].get<std::string>(), axes, path + ".label");
+  } else {
+    for (std::size_t a = 0; a < axes.size(); ++a) {  // "key=value, key=value"
+      pieces.push_back({(a ? ", " : "") + axes[a].key + "=", -1});
+      pieces.push_back({"", static_cast<int>(a)});
+    }
+  }
+  record->path = path + ".grid";
+  for (const GridAxis& a : axes) record->keys.push_back(a.key);
+
+  std::vector<Variant> out;
+  std::vector<std::size_t> index(axes.size(), 0);
+  for (;;) {
+    Variant v;
+    for (const LabelPiece& piece : pieces)
+      v.label += piece.axis < 0 ? piece.text : axes[static_cast<std::size_t>(piece.axis)].texts[index[static_cast<std::size_t>(piece.axis)]];
+    v.overrides = common;
+    v.overrides["set"] = common_set;
+    for (std::size_t a = 0; a < axes.size(); ++a) v.overrides["set"][axes[a].key] = axes[a].values[index[a]];
+    out.push_back(std::move(v));
+    // Odometer: the last axis turns fastest.
+    std::size_t a = axes.size();
+    while (a > 0 && ++index[a - 1] == axes[a - 1].values.size()) index[--a] = 0;
+    if (a == 0) break;
+  }
+  return out;
+}
+
+// `variants`: a list of variants and grids, or one grid object; grids expand in place.
+void ExpandVariants(const nlohmann::json& variants, ExperimentConfig* e) {
+  const bool single_grid = IsGridElement(variants);
+  if (!variants.is_array() && !single_grid)
+    throw InputError("variants = " + DescribeJson(variants) +
+                     ": must be an array of {label, ...overrides} (or of grids), or a grid {\"grid\": ..., \"label\": ...}");
+  std::vector<std::string> origin;  // per variant: the grid it came from ("" for a listed variant)
+  const std::size_t count = single_grid ? 1 : variants.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const nlohmann::json& element = single_grid ? variants : variants[i];
+    const std::string path = single_grid ? std::string("variants") : "variants[" + std::to_string(i) + "]";
+    if (IsGridElement(element)) {
+      VariantGrid record;
+      for (Variant& v : ExpandGrid(element, path, &record)) {
+        e->variants.push_back(std::move(v));
+        origin.push_back(record.path);
+      }
+      e->variant_grids.push_back(std::move(record));
+      continue;
+    }
+    if (!element.is_object() || !element.contains("label") || !element["label"].is_string())
+      throw InputError(path + ": must be an object with a string label (or a grid: {\"grid\": ...})");
+    Variant v;
+    v.label = element["label"].get<std::string>();
+    v.overrides = element;
+    v.overrides.erase("label");
+    CheckVariantOverrides(v.overrides, path);
+    e->variants.push_back(std::move(v));
+    origin.push_back("");
+  }
+  // A grid whose label template leaves out a key labels several variants alike: refused here, where
+  // the grid is named (listed variants keep the checks of their jobs).
+  for (std::size_t i = 0; i < e->variants.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (e->variants[i].label == e->variants[j].label && !(origin[i].empty() && origin[j].empty())) {
+        const std::string& grid = origin[i].empty() ? origin[j] : origin[i];
+        throw InputError(grid.substr(0, grid.size() - 5) + ".label: two variants are labelled \"" + e->variants[i].label +
+                         "\" (variants " + std::to_string(j) + " and " + std::to_string(i) +
+                         " of the expanded list); the label must name every grid key that varies");
+      }
+}
+
 }  // namespace
+
+std::string GridValueText(const nlohmann::json& value) {
+  if (value.is_string()) return value.get<std::string>();
+  if (value.is_boolean()) return value.get<bool>() ? "true" : "false";
+  if (value.is_number_integer()) return value.dump();
+  if (value.is_number_float()) return FormatNumber(value.get<double>());
+  return value.dump();
+}
 
 SolverOptions ParseSolver(const nlohmann::json& section, const std::string& path) {
   ObjectReader r(section, path);
@@ -279,23 +496,7 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
     if (!kind->takes_variants)
       throw InputError("variants: kind \"" + e.kind + "\" does not use variants (kinds that do: " +
                        Join(KindsWithVariants()) + ")");
-    if (!list.is_array()) top.Fail("variants", list, "must be an array of {label, ...overrides}");
-    const std::vector<std::string> top_keys = TopKeys().Names();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string path = "variants[" + std::to_string(i) + "]";
-      if (!list[i].is_object() || !list[i].contains("label") || !list[i]["label"].is_string())
-        throw InputError(path + ": must be an object with a string label");
-      Variant v;
-      v.label = list[i]["label"].get<std::string>();
-      v.overrides = list[i];
-      v.overrides.erase("label");
-      for (auto it = v.overrides.begin(); it != v.overrides.end(); ++it)
-        if (!(it.key() == "set" && it.value().is_object()) &&  // "set": {"dotted.key": value} (VariantConfig)
-            (it.key() == "kind" || it.key() == "variants" ||
-             std::find(top_keys.begin(), top_keys.end(), it.key()) == top_keys.end()))
-          throw InputError(path + "." + it.key() + ": unknown or not overridable key");
-      e.variants.push_back(std::move(v));
-    }
+    ExpandVariants(list, &e);
   }
   TopKeys().Finish(top, e);
 
@@ -314,14 +515,20 @@ ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesy
   return e;
 }
 
-nlohmann::json ReadJsonFile(const std::filesystem::path& file) {
+namespace {
+
+std::string ReadText(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot open config file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  return buffer.str();
+}
+
+template <typename Json>
+Json ParseJsonText(const std::string& text, const std::string& where) {
   try {
-    return nlohmann::json::parse(text);
+    return Json::parse(text);
   } catch (const nlohmann::json::parse_error& error) {
     // Turn the byte offset into line:column.
     std::size_t line = 1, column = 1;
@@ -335,13 +542,48 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& file) {
     }
     std::string what = error.what();
     const auto colon = what.find("syntax error");
-    throw InputError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(column) + ": invalid JSON (" +
+    throw InputError(where + ":" + std::to_string(line) + ":" + std::to_string(column) + ": invalid JSON (" +
                      (colon == std::string::npos ? what : what.substr(colon)) + ")");
   }
 }
 
+// `grid` (an object) in the array form, its keys in the order `ordered` (the same object read with
+// nlohmann::ordered_json) has them.
+nlohmann::json GridInWrittenOrder(const nlohmann::json& grid, const nlohmann::ordered_json& ordered) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (auto it = ordered.begin(); it != ordered.end(); ++it)
+    axes.push_back({{"key", it.key()}, {"values", grid.at(it.key())}});
+  return axes;
+}
+
+}  // namespace
+
+nlohmann::json ReadJsonFile(const std::filesystem::path& file) {
+  return ParseJsonText<nlohmann::json>(ReadText(file), file.string());
+}
+
+nlohmann::json ParseExperimentText(const std::string& text, const std::string& where) {
+  nlohmann::json config = ParseJsonText<nlohmann::json>(text, where);
+  // Only a grid object of several keys has an order to lose; every other config is the plain parse.
+  auto ordered_grid = [](const nlohmann::json& element) {
+    return element.is_object() && element.contains("grid") && element["grid"].is_object() && element["grid"].size() > 1;
+  };
+  if (!config.is_object() || !config.contains("variants")) return config;
+  nlohmann::json& variants = config["variants"];
+  bool any = ordered_grid(variants);
+  if (variants.is_array())
+    for (const auto& element : variants) any = any || ordered_grid(element);
+  if (!any) return config;
+  const nlohmann::ordered_json written = ParseJsonText<nlohmann::ordered_json>(text, where)["variants"];
+  if (ordered_grid(variants)) variants["grid"] = GridInWrittenOrder(variants["grid"], written["grid"]);
+  if (variants.is_array())
+    for (std::size_t i = 0; i < variants.size(); ++i)
+      if (ordered_grid(variants[i])) variants[i]["grid"] = GridInWrittenOrder(variants[i]["grid"], written[i]["grid"]);
+  return config;
+}
+
 ExperimentConfig LoadExperiment(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  nlohmann::json config = ReadJsonFile(file);
+  nlohmann::json config = ParseExperimentText(ReadText(file), file.string());
   for (const auto& assignment : overrides) ApplyOverride(&config, assignment);
   try {
     return ParseExperiment(config, file);

@@ -70,6 +70,20 @@ void ProgressReporter::SetMinInterval(Clock::duration interval) {
   if (output_ == Output::kBar && !emitted_) last_emit_ = start_ - interval;
 }
 
+void ProgressReporter::SetMeasure(std::string name, double total) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  measure_ = std::move(name);
+  measure_total_ = total;
+}
+
+void ProgressReporter::AdvanceMeasure(double amount) {
+  if (output_ == Output::kQuiet) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (finished_) return;
+  measure_done_ += amount;
+  if (now_() - last_emit_ >= min_interval_) EmitLocked(false);
+}
+
 void ProgressReporter::Advance(std::size_t count) {
   if (output_ == Output::kQuiet) return;  // no lock needed: output_ never changes
   std::lock_guard<std::mutex> lock(mutex_);
@@ -112,6 +126,11 @@ void ProgressReporter::EmitLocked(bool final_update) {
   std::optional<double> rate, eta;
   if (elapsed > 0 && done_ > 0) rate = static_cast<double>(done_) / elapsed;
   if (rate && total_ > 0) eta = done_ >= total_ ? 0.0 : static_cast<double>(total_ - done_) / *rate;
+  // A measure's fraction is the better clock when the counted units differ in size.
+  if (!measure_.empty() && measure_total_ > 0.0)
+    eta = measure_done_ > 0.0 && elapsed > 0 ? std::optional<double>(std::max(0.0, measure_total_ - measure_done_) *
+                                                                      elapsed / measure_done_)
+                                             : std::nullopt;
 
   if (output_ == Output::kJsonLines) {
     nlohmann::json event{{"event", final_update ? "done" : "progress"},
@@ -121,6 +140,10 @@ void ProgressReporter::EmitLocked(bool final_update) {
                          {"rate_per_s", rate ? nlohmann::json(*rate) : nlohmann::json(nullptr)}};
     if (!final_update) event["eta_s"] = eta ? nlohmann::json(*eta) : nlohmann::json(nullptr);
     event["elapsed_s"] = elapsed;
+    if (!measure_.empty()) {
+      event[measure_] = measure_done_;
+      event[measure_ + "_total"] = measure_total_;
+    }
     *out_ << event.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n" << std::flush;
     return;
   }
@@ -139,6 +162,11 @@ void ProgressReporter::EmitLocked(bool final_update) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, " %.3g/s", *rate);
     line += buffer;
+  }
+  if (!measure_.empty()) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, " %.4g/%.4g ", measure_done_, measure_total_);
+    line += buffer + measure_;
   }
   if (final_update) {
     line += " in " + FormatDuration(elapsed) + "\n";

@@ -635,6 +635,7 @@ TimeDomainResult SimulateTimeDomain(const LinearTrainModel& model, const InputSo
   std::vector<double> u_scratch(m_inputs), ud_plus(m_inputs), ud_minus(m_inputs);
   Eigen::VectorXd udd = Eigen::VectorXd::Zero(model.InputCount());
   auto observer = [&](std::size_t index, double t, const double* y, std::string* reason) {
+    if (options.on_output_time) options.on_output_time(t);
     for (int i : lateral_carbody)
       if (!(std::abs(y[i]) <= options.carbody_lateral_limit_m)) {
         *reason = model.dofs[static_cast<std::size_t>(i)].name + ": car body lateral displacement exceeded " +

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "pneushield/config/experiment.hpp"
 #include "pneushield/config/key_table.hpp"
 
 namespace pneushield {
@@ -16,6 +17,14 @@ std::vector<KeySectionDoc> SimulateKeyDocs();
 std::vector<KeySectionDoc> VehicleAnalysisKeyDocs();
 // Every declared section, in the README's order.
 std::vector<KeySectionDoc> ConfigKeySections();
+
+// The reason a dotted key (`vehicle.contact.conicity`) is no config key that kind `kind` reads, or ""
+// when it is one. Checked against the key tables down to the deepest declared section; below a key
+// whose content the tables do not declare (e.g. `design.variables.<name>`), the job's own reader checks.
+std::string UnknownConfigKeyReason(const std::string& kind, const std::string& dotted_key);
+// InputError "<grid path>.<key>: unknown key ..." for the first grid key of config.variant_grids that
+// UnknownConfigKeyReason refuses.
+void CheckVariantGridKeys(const ExperimentConfig& config);
 
 // The line that marks a generated table in a Markdown file: "<!-- config-keys <path> -->"; the table
 // follows it on the next lines.

@@ -32,10 +32,20 @@ struct OutputOptions {
 };
 
 // A variant of the base experiment (kinds in KindsWithVariants()): a label and overrides merged over the
-// base config (VariantConfig).
+// base config (VariantConfig). A grid (`{"grid": ..., "label": "..."}`) expands into one of these per
+// point of the Cartesian product, its values in `overrides["set"]`.
 struct Variant {
   std::string label;
   nlohmann::json overrides;
+};
+
+// A grid of `variants` as written: where (for messages) and its keys in the order written. The
+// variants it expanded to are in ExperimentConfig::variants; the grid keys are kept to check them
+// against the key tables (app/config_keys.hpp, CheckVariantGridKeys), which the config reader does not
+// know.
+struct VariantGrid {
+  std::string path;               // "variants.grid", or "variants[2].grid" for a grid in a list
+  std::vector<std::string> keys;  // dotted keys, first = slowest
 };
 
 struct ExperimentConfig {
@@ -48,7 +58,8 @@ struct ExperimentConfig {
   ExcitationConfig excitation;
   SolverOptions solver;
   OutputOptions output;
-  std::vector<Variant> variants;
+  std::vector<Variant> variants;          // grids expanded in place, in order
+  std::vector<VariantGrid> variant_grids;  // the grids they came from
   // Sections owned by other modules, validated by them (data, fit, design, explore).
   nlohmann::json data, fit, design, explore, simulate;
   nlohmann::json vehicle, analysis;  // kind vehicle (README "Vehicle" keys), validated by the vehicle job
@@ -68,11 +79,24 @@ void ApplyOverride(nlohmann::json* config, const std::string& assignment);
 // InputError (set.<key>: ...) for a key no variant may override (kind, variants).
 nlohmann::json VariantConfig(const ExperimentConfig& base, const Variant& variant);
 
-// Parses and validates the common sections; module sections are kept raw.
+// Parses and validates the common sections; module sections are kept raw. Variant grids are expanded
+// (see ExpandVariants). A grid object (`"grid": {"a": [...], "b": [...]}`) is taken in the key order of
+// `config`: nlohmann::json sorts keys, so a config text must be read by ParseExperimentText (or
+// LoadExperiment), which keeps the order written; the array form (`"grid": [{"key": "a", "values":
+// [...]}, ...]`) has its order in any JSON.
 ExperimentConfig ParseExperiment(const nlohmann::json& config, const std::filesystem::path& source = {});
 // Reads the file (InputError naming file:line:column on a JSON syntax error), applies overrides, parses.
 ExperimentConfig LoadExperiment(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 nlohmann::json ReadJsonFile(const std::filesystem::path& file);
+// An experiment config's JSON from its text, as LoadExperiment reads it: like nlohmann::json::parse,
+// except that every variant grid object (`variants.grid`, `variants[i].grid`) with more than one key is
+// rewritten to the array form in the order the keys are written. `where` prefixes syntax errors
+// ("<where>:line:column: invalid JSON (...)").
+nlohmann::json ParseExperimentText(const std::string& text, const std::string& where = "config");
+
+// The label of a grid value: strings without quotes, numbers in the shortest form that reads back
+// (0.03, 300, 1e-05), true/false, null; arrays and objects as compact JSON.
+std::string GridValueText(const nlohmann::json& value);
 
 nlohmann::json ToJson(const SolverOptions& options);
 nlohmann::json ToJson(const ExcitationConfig& excitation);

@@ -6,7 +6,8 @@
 //      {"event":"progress","task":..,"done":n,"total":N,"rate_per_s":..,"eta_s":..,"elapsed_s":..}
 //      {"event":"message","task":..,"text":..}
 //      {"event":"done","task":..,"done":n,"total":N,"rate_per_s":..,"elapsed_s":..}
-//    progress events at most once per second, always followed by the final "done";
+//    progress events at most once per second, always followed by the final "done"; with a measure
+//    (SetMeasure) every progress and done event also carries "<measure>" and "<measure>_total";
 //  - quiet (kQuiet, or kAuto when the stream is not a terminal): nothing.
 // eta_s and rate_per_s are null while unknown (nothing done yet, or total == 0 meaning "unknown").
 // All members are thread-safe; workers may call Advance concurrently.
@@ -42,6 +43,13 @@ class ProgressReporter {
   // ignored.
   void Finish();
 
+  // A second measure of the work beside the count, for tasks whose units differ in size (the vehicle
+  // job: simulated seconds of time domain, "simulated_s"): its name and total. Its progress is reported
+  // with the count (jsonl: "<name>": done, "<name>_total": total; bar: " <done>/<total> <name>") and
+  // the ETA is taken from it instead of the count. Call before the first Advance.
+  void SetMeasure(std::string name, double total);
+  void AdvanceMeasure(double amount);
+
   // Minimum time between updates (defaults: 100 ms bar, 1 s jsonl). Zero reports every Advance;
   // tests use it to avoid sleeping.
   void SetMinInterval(std::chrono::steady_clock::duration interval);
@@ -64,6 +72,9 @@ class ProgressReporter {
   Clock::time_point last_emit_;
   Clock::duration min_interval_;
   bool emitted_ = false;
+  std::string measure_;  // "" without a measure
+  double measure_total_ = 0.0;
+  double measure_done_ = 0.0;
 };
 
 }  // namespace pneushield

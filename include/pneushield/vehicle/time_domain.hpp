@@ -56,6 +56,9 @@ struct TimeDomainOptions {
   std::function<double(double t)> speed_schedule;
   // Disturbances of the initial state: DOF index and displacement (m or rad) added to the static state.
   std::vector<std::pair<int, double>> initial_displacements;
+  // Called with t at every output time the integration reaches (warm-up included), for progress
+  // reports; it must not throw and does not change the result.
+  std::function<void(double t)> on_output_time;
 };
 
 struct SubunitPortHistory {
