@@ -170,5 +170,35 @@ TEST(Progress, AutoOnTerminalDrawsBar) {
   EXPECT_EQ(text.back(), '\n');
 }
 
+// A measure beside the count: in every event, and the ETA follows its fraction (a fake clock: 10 s
+// for a quarter of the measure leaves 30 s, whatever the count says).
+TEST(Progress, MeasureIsReportedAndDrivesTheEta) {
+  std::ostringstream out;
+  auto now = std::chrono::steady_clock::time_point{};
+  const auto start = now;
+  {
+    ProgressReporter progress("vehicle", 4, ProgressMode::kJsonLines, &out, false, [&] { return now; });
+    progress.SetMinInterval(std::chrono::steady_clock::duration::zero());
+    progress.SetMeasure("simulated_s", 80.0);
+    now = start + std::chrono::seconds(10);
+    progress.AdvanceMeasure(20.0);
+    progress.Advance(3);
+    progress.AdvanceMeasure(60.0);
+    progress.Advance();
+  }
+  const auto events = ParseLines(out.str());
+  ASSERT_EQ(events.size(), 5u);
+  EXPECT_EQ(events[0]["event"], "progress");
+  EXPECT_EQ(events[0]["simulated_s"], 20.0);
+  EXPECT_EQ(events[0]["simulated_s_total"], 80.0);
+  EXPECT_EQ(events[0]["done"], 0);
+  EXPECT_DOUBLE_EQ(events[0]["eta_s"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(events[1]["eta_s"].get<double>(), 30.0);  // 3 of 4 counted: the count alone would say 3.3 s
+  EXPECT_DOUBLE_EQ(events[2]["eta_s"].get<double>(), 0.0);
+  EXPECT_EQ(events[4]["event"], "done");
+  EXPECT_EQ(events[4]["done"], 4);
+  EXPECT_EQ(events[4]["simulated_s"], 80.0);
+}
+
 }  // namespace
 }  // namespace pneushield
