@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "pneushield/app/job_reports.hpp"
+#include "pneushield/app/config_keys.hpp"
 #include "pneushield/app/jobs.hpp"
 #include "pneushield/core/error.hpp"
 
@@ -62,6 +63,7 @@ const JobKind& FindJobKind(const std::string& name) {
 
 int RunExperiment(const ExperimentConfig& config, const RunContext& context) {
   const JobKind& kind = FindJobKind(config.kind);
+  CheckVariantGridKeys(config);
   const int code = kind.run(config, context);
   // After the job's own outputs are in place (also when some did not converge: they are written and
   // marked), from those outputs alone.
@@ -69,6 +71,10 @@ int RunExperiment(const ExperimentConfig& config, const RunContext& context) {
   return code;
 }
 
-void ValidateExperiment(const ExperimentConfig& config) { FindJobKind(config.kind).validate(config); }
+void ValidateExperiment(const ExperimentConfig& config) {
+  const JobKind& kind = FindJobKind(config.kind);
+  CheckVariantGridKeys(config);
+  kind.validate(config);
+}
 
 }  // namespace pneushield

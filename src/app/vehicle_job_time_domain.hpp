@@ -2,6 +2,7 @@
 // The vehicle job's time domain: one run of the train over its synthesised track, reduced to the ride
 // values per channel (windowed Sperling, 5-s RMS, Welch spectra) and, where asked, the time histories.
 #include <cmath>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -68,7 +69,11 @@ struct TimeDomainRide {
 std::vector<CarOscillation> CarOscillations(const vehicle::LinearTrainModel& model, const vehicle::TimeDomainResult& run,
                                             const std::vector<En14363Row>& en14363, double sample_rate_Hz);
 
+// on_simulated: called with the simulated seconds gained since its last call (warm-up included), about
+// once per simulated second and once at the end so that the calls add up to warmup_s + duration_s
+// (also when the run stops early). May be empty.
 TimeDomainRide RunTimeDomain(const TimeDomainSpec& td, const FrequencyDomainSpec& fd, const vehicle::TrackSection& track,
-                             const vehicle::TrainParams& train, const vehicle::LinearTrainModel& model);
+                             const vehicle::TrainParams& train, const vehicle::LinearTrainModel& model,
+                             const std::function<void(double seconds)>& on_simulated = {});
 
 }  // namespace pneushield::vehicle_job
