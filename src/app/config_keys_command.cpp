@@ -42,7 +42,8 @@ std::string SectionList(const std::vector<KeySectionDoc>& sections) {
 std::vector<KeySectionDoc> ConfigKeySections() {
   std::vector<KeySectionDoc> all;
   for (auto part : {ExperimentKeyDocs(), SimulateKeyDocs(), DataKeyDocs(), DesignKeyDocs(), TargetKeyDocs(), ExploreKeyDocs(),
-                    FitKeyDocs(), vehicle::VehicleKeyDocs(), VehicleAnalysisKeyDocs(), ContactJobKeyDocs()})
+                    FitKeyDocs(), vehicle::VehicleKeyDocs(), VehicleAnalysisKeyDocs(), ContactJobKeyDocs(),
+                    UncertaintyJobKeyDocs()})
     for (auto& section : part) all.push_back(std::move(section));
   return all;
 }

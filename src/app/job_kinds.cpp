@@ -18,7 +18,8 @@ constexpr JobFunctions kJobFunctions[] = {
     {"simulate", &RunSimulateJob, &ValidateSimulateJob}, {"characterize", &RunCharacterizeJob, &ValidateCharacterizeJob},
     {"loops", &RunLoopsJob, &ValidateLoopsJob},          {"fit", &RunFitJob, &ValidateFitJob},
     {"design", &RunDesignJob, &ValidateDesignJob},       {"explore", &RunExploreJob, &ValidateExploreJob},
-    {"vehicle", &RunVehicleJob, &ValidateVehicleJob},    {"contact", &RunContactJob, &ValidateContactJob}};
+    {"vehicle", &RunVehicleJob, &ValidateVehicleJob},    {"contact", &RunContactJob, &ValidateContactJob},
+    {"uncertainty", &RunUncertaintyJob, &ValidateUncertaintyJob}};
 
 std::vector<JobKind> MakeJobKinds() {
   std::vector<JobKind> kinds;

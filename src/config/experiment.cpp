@@ -127,7 +127,8 @@ const KeyTable<ExperimentConfig>& TopKeys() {
          ModuleSectionKey("simulate", &S::simulate, "see `simulate.measurement`"),
          ModuleSectionKey("vehicle", &S::vehicle, "the train (README \"Vehicle\")"),
          ModuleSectionKey("analysis", &S::analysis, "the train's analyses, or the contact job's (docs/guide)"),
-         ModuleSectionKey("contact", &S::contact, "the wheel-rail contact on its own (docs/guide/contact.md)")});
+         ModuleSectionKey("contact", &S::contact, "the wheel-rail contact on its own (docs/guide/contact.md)"),
+         ModuleSectionKey("uncertainty", &S::uncertainty, "see `uncertainty` (docs/guide/uncertainty.md)")});
     // Every section a kind reads is a top-level key, and every module section has a reader.
     const std::vector<std::string> keys = t.Names();
     for (const auto& k : ExperimentKindList())

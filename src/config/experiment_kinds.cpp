@@ -73,6 +73,14 @@ std::vector<ExperimentKind> MakeExperimentKinds() {
     k.takes_variants = true;
     kinds.push_back(k);
   }
+  {
+    ExperimentKind k;
+    k.name = "uncertainty";
+    k.help = "a fit's covariance carried to K', C_eq and the train's ride; the rig test that shrinks it most";
+    k.sections = {"uncertainty", "vehicle", "analysis"};
+    k.needs_excitation_grid = true;
+    kinds.push_back(k);
+  }
   return kinds;
 }
 

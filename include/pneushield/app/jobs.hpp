@@ -32,6 +32,10 @@ int RunContactJob(const ExperimentConfig& config, const RunContext& context);
 void ValidateContactJob(const ExperimentConfig& config);
 // The contact job's sections for `config-keys`.
 std::vector<KeySectionDoc> ContactJobKeyDocs();
+int RunUncertaintyJob(const ExperimentConfig& config, const RunContext& context);
+void ValidateUncertaintyJob(const ExperimentConfig& config);
+// The uncertainty job's sections for `config-keys`.
+std::vector<KeySectionDoc> UncertaintyJobKeyDocs();
 
 // The validate function of the config's kind (`pneushield validate`). Throws InputError.
 void ValidateExperiment(const ExperimentConfig& config);

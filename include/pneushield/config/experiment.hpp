@@ -53,6 +53,7 @@ struct ExperimentConfig {
   nlohmann::json data, fit, design, explore, simulate;
   nlohmann::json vehicle, analysis;  // kind vehicle (README "Vehicle" keys), validated by the vehicle job
   nlohmann::json contact;            // kind contact (the keys of vehicle.contact), validated by the contact job
+  nlohmann::json uncertainty;        // kind uncertainty, validated by the uncertainty job
   nlohmann::json raw;  // after --set overrides, before defaults
   std::filesystem::path source;  // config file, empty for in-memory configs
 
