@@ -54,6 +54,11 @@ const std::map<std::string, Reducer>& Reducers() {
          return {"analysis.speeds_km_h=[300]", "analysis.time_domain.enabled=false", "analysis.frequency_domain.df_Hz=0.1",
                  "analysis.eigen.critical_speed_max_km_h=100"};
        }},
+      {"uncertainty",
+       [](const nlohmann::json&) -> std::vector<std::string> {
+         // A few samples, one speed, a coarse ride grid: the same fit, sampling, propagation and design.
+         return {"uncertainty.samples=6", "analysis.speeds_km_h=[300]", "analysis.frequency_domain.df_Hz=0.1"};
+       }},
       {"design",
        [](const nlohmann::json&) -> std::vector<std::string> {
          // Two subunit counts and a short search: the same enumeration, search and report.
