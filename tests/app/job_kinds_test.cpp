@@ -70,7 +70,7 @@ TEST(JobKinds, UnknownKindNamesTheValidOnes) {
     FAIL() << "no InputError";
   } catch (const InputError& error) {
     EXPECT_STREQ(error.what(),
-                 "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact)");
+                 "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact, uncertainty)");
   }
 }
 

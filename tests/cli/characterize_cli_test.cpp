@@ -128,7 +128,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "charge_gauge_pressure_Pa, laminar_pressure_ratio, refill_time_constant_s)"},
         RuleCase{"unknown_top_key", R"({"solvr": {}})",
                  "solvr: unknown key (valid here: kind, name, description, model, windshield, damper, excitation, "
-                 "solver, output, variants, data, fit, design, explore, simulate, vehicle, analysis, contact)"},
+                 "solver, output, variants, data, fit, design, explore, simulate, vehicle, analysis, contact, uncertainty)"},
         RuleCase{"wrong_type", R"({"windshield": {"subunit": {"main_volume_m3": "big"}}})",
                  "windshield.subunit.main_volume_m3 = \"big\": must be a number, got string"},
         RuleCase{"negative_volume", R"({"windshield": {"subunit": {"aux_volume_m3": -0.001}}})",
@@ -167,7 +167,7 @@ INSTANTIATE_TEST_SUITE_P(
         RuleCase{"samples", R"({"solver": {"samples_per_period": 30}})",
                  "solver.samples_per_period = 30: must be a multiple of 4 and >= 16"},
         RuleCase{"unknown_kind", R"({"kind": "optimise"})",
-                 "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact)"},
+                 "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact, uncertainty)"},
         RuleCase{"model", R"({"model": "hydraulic"})",
                  "model = \"hydraulic\": unknown model family (valid: windshield, maxwell)"},
         RuleCase{"damper_law", R"({"damper": {"law": "quadratic"}})",

@@ -39,14 +39,14 @@ TEST(Experiment, VariantsAreRefusedByKindsThatWouldIgnoreThem) {
 TEST(ExperimentTopKeys, EachRuleNamesTheKeyTheValueAndTheRule) {
   EXPECT_EQ(InputErrorMessage({{"name", "x"}}), "kind: required key is missing");
   EXPECT_EQ(InputErrorMessage({{"kind", "optimise"}}),
-            "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact)");
+            "kind = \"optimise\": unknown kind (valid: simulate, characterize, loops, fit, design, explore, vehicle, contact, uncertainty)");
   EXPECT_EQ(InputErrorMessage({{"kind", "loops"}, {"model", "spring"}}),
             "model = \"spring\": unknown model family (valid: windshield, maxwell)");
   EXPECT_EQ(InputErrorMessage({{"kind", "loops"}, {"name", 3}}), "name = 3: must be a string, got number");
   EXPECT_EQ(InputErrorMessage({{"kind", "fit"}, {"fit", {1, 2}}}), "fit = [1,2]: must be an object");
   EXPECT_EQ(InputErrorMessage({{"kind", "loops"}, {"solvr", nlohmann::json::object()}}),
             "solvr: unknown key (valid here: kind, name, description, model, windshield, damper, excitation, "
-            "solver, output, variants, data, fit, design, explore, simulate, vehicle, analysis, contact)");
+            "solver, output, variants, data, fit, design, explore, simulate, vehicle, analysis, contact, uncertainty)");
   nlohmann::json variant = Config("characterize");
   variant["variants"][0]["kind"] = "fit";
   EXPECT_EQ(InputErrorMessage(variant), "variants[0].kind: unknown or not overridable key");
