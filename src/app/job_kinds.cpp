@@ -26,7 +26,8 @@ constexpr JobFunctions kJobFunctions[] = {
     {"design", &RunDesignJob, &ValidateDesignJob, &DesignReport},
     {"explore", &RunExploreJob, &ValidateExploreJob, &ExploreReport},
     {"vehicle", &RunVehicleJob, &ValidateVehicleJob, &VehicleReport},
-    {"contact", &RunContactJob, &ValidateContactJob, &ContactReport}};
+    {"contact", &RunContactJob, &ValidateContactJob, &ContactReport},
+    {"uncertainty", &RunUncertaintyJob, &ValidateUncertaintyJob, &UncertaintyReport}};
 
 std::vector<JobKind> MakeJobKinds() {
   std::vector<JobKind> kinds;

@@ -462,4 +462,45 @@ std::vector<ReportSection> ContactReport(const ReportInputs& in) {
   return {s, SummarySection(in)};
 }
 
+std::vector<ReportSection> UncertaintyReport(const ReportInputs& in) {
+  const std::vector<std::pair<std::string, std::string>> band = {
+      {"nominal", "nominal"}, {"first_order_std", "first-order std"}, {"sample_std", "sampled std"},
+      {"p05", "5 %"},         {"p50", "median"},                      {"p95", "95 %"}};
+  ReportSection ride;
+  ride.title = "Ride bands from the fit's uncertainty";
+  if (fs::exists(in.run_dir / "ride_bands.csv")) {
+    std::vector<std::pair<std::string, std::string>> columns = {
+        {"speed_km_h", "speed [km/h]"}, {"car", "car"}, {"quantity", "quantity"}};
+    columns.insert(columns.end(), band.begin(), band.end());
+    ride.tables.push_back(CsvReportTable(in.run_dir, "ride_bands.csv", "ride-bands",
+                                         "W and RMS per car and speed over the sampled parameters", columns));
+  }
+  if (fs::exists(in.run_dir / "contributions.csv"))
+    ride.tables.push_back(CsvReportTable(
+        in.run_dir, "contributions.csv", "contributions", "What drives the lateral W's uncertainty (first-order variance share)",
+        {{"speed_km_h", "speed [km/h]"}, {"car", "car"}, {"parameter", "parameter"}, {"variance_share", "share"}, {"rank", "rank"}},
+        [](const Table& t, const std::vector<TableCell>& row) {
+          return Text(row[t.ColumnIndex("quantity")]) == "sperling_lateral";
+        }));
+  ReportSection tests;
+  tests.title = "Which extra rig test shrinks it most (D-optimal)";
+  if (fs::exists(in.run_dir / "test_design.csv"))
+    tests.tables.push_back(CsvReportTable(in.run_dir, "test_design.csv", "test-design", "Candidate tests, ranked"));
+  ReportSection characteristics;
+  characteristics.title = "K' and C_eq bands over 0.5–3 Hz";
+  if (fs::exists(in.run_dir / "characteristics_bands.csv")) {
+    std::vector<std::pair<std::string, std::string>> columns = {
+        {"frequency_Hz", "frequency [Hz]"}, {"amplitude_m", "amplitude [m]"}, {"quantity", "quantity"}};
+    columns.insert(columns.end(), band.begin(), band.end());
+    constexpr double kBandTolerance = 1e-9;  // log-grid frequencies written as 0.5000000001
+    characteristics.tables.push_back(CsvReportTable(
+        in.run_dir, "characteristics_bands.csv", "characteristics-bands", "K' and C_eq over the sampled parameters", columns,
+        [](const Table& t, const std::vector<TableCell>& row) {
+          const double f = Number(row[t.ColumnIndex("frequency_Hz")]);
+          return f >= 0.5 * (1 - kBandTolerance) && f <= 3.0 * (1 + kBandTolerance);
+        }));
+  }
+  return {ride, tests, characteristics, SummarySection(in)};
+}
+
 }  // namespace pneushield

@@ -25,5 +25,9 @@ std::vector<ReportSection> ExploreReport(const ReportInputs& inputs);
 std::vector<ReportSection> VehicleReport(const ReportInputs& inputs);
 // The equivalent conicity at 3 mm per variant (comparison.csv) and against amplitude per folder.
 std::vector<ReportSection> ContactReport(const ReportInputs& inputs);
+// The ride bands (ride_bands.csv: lateral and vertical W and the RMS per car and speed), the parameters
+// that drive them (contributions.csv, the motor car's lateral W), the ranked extra rig tests
+// (test_design.csv) and K' and C_eq bands over 0.5-3 Hz (characteristics_bands.csv).
+std::vector<ReportSection> UncertaintyReport(const ReportInputs& inputs);
 
 }  // namespace pneushield
