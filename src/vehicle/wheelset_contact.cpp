@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "core/curve_impl.hpp"
 #include "pneushield/core/error.hpp"
 
 namespace pneushield::vehicle {
@@ -34,17 +35,28 @@ WheelsetContact::WheelsetContact(WheelsetContactParams params) : params_(std::mo
               "takes its ellipse from Hertz");
   if (p.geometry && p.coefficients_from_hertz) {
     std::vector<double> row_y;
+    ProfileColumns columns;
     for (const contact::ContactGeometryRow& row : p.geometry->rows()) {
       row_y.push_back(row.y_m);
+      columns.values[kRadiusLeft].push_back(row.left.rolling_radius_m);
+      columns.values[kRadiusRight].push_back(row.right.rolling_radius_m);
+      columns.values[kAngleLeft].push_back(row.left.contact_angle_rad);
+      columns.values[kAngleRight].push_back(row.right.contact_angle_rad);
       for (bool left : {true, false}) {
         const contact::WheelContact& w = left ? row.left : row.right;
-        const contact::CreepContact c = ContactOf(left, row.y_m, w.rolling_radius_m, w.contact_angle_rad,
-                                                  w.wheel_curvature_1_per_m, w.rail_curvature_1_per_m);
-        (left ? left_rows_ : right_rows_)
-            .push_back({c.ellipse.a_m, c.ellipse.b_m, c.kalker.c11, c.kalker.c22, c.kalker.c23, c.kalker.c33});
+        const contact::CreepContact c = ContactOf(w.rolling_radius_m, w.contact_angle_rad, w.wheel_curvature_1_per_m,
+                                                  w.rail_curvature_1_per_m);
+        const double fields[kEllipseFields] = {c.ellipse.a_m, c.ellipse.b_m, c.kalker.c11,
+                                               c.kalker.c22,  c.kalker.c23,  c.kalker.c33};
+        const int first = left ? kEllipseLeft : kEllipseRight;
+        for (int k = 0; k < kEllipseFields; ++k) columns.values[first + k].push_back(fields[k]);
       }
     }
-    row_y_ = std::move(row_y);  // last: ContactOf solves while it is empty
+    // The geometry's columns get the slopes the table's own interpolant has (the same values as At).
+    for (int k = 0; k < kProfileFields; ++k)
+      columns.slopes[k] = pneushield::internal::MonotoneCubicSlopes(row_y, columns.values[k]);
+    row_y_ = std::move(row_y);
+    profile_columns_ = std::move(columns);
   }
   if (p.flange.enabled) {
     Require(p.flange.clearance_m > 0, "vehicle.contact.flange.clearance_m = " + FormatNumber(p.flange.clearance_m) +
@@ -60,28 +72,13 @@ double WheelsetContact::LateralLimit_m() const {
   return 1e300;
 }
 
-contact::CreepContact WheelsetContact::ContactOf(bool left, double y_m, double radius_m, double angle_rad,
-                                                double wheel_curvature_1_per_m, double rail_curvature_1_per_m) const {
+contact::CreepContact WheelsetContact::ContactOf(double radius_m, double angle_rad, double wheel_curvature_1_per_m,
+                                                double rail_curvature_1_per_m) const {
   const auto& p = params_;
   const double cos_g = std::cos(angle_rad);
   contact::CreepContact c;
   c.normal_load_N = p.wheel_load_N / cos_g;
   c.material = p.material;
-  if (!row_y_.empty()) {
-    const std::vector<EllipseRow>& rows = left ? left_rows_ : right_rows_;
-    const double y = std::clamp(y_m, row_y_.front(), row_y_.back());
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(row_y_.begin(), row_y_.end(), y) - row_y_.begin());
-    i = std::clamp<std::size_t>(i, 1, row_y_.size() - 1);
-    const double w = (y - row_y_[i - 1]) / (row_y_[i] - row_y_[i - 1]);
-    const EllipseRow& r0 = rows[i - 1];
-    const EllipseRow& r1 = rows[i];
-    auto lerp = [w](double u, double v) { return u + w * (v - u); };
-    c.ellipse.ok = true;
-    c.ellipse.a_m = lerp(r0.a_m, r1.a_m);
-    c.ellipse.b_m = lerp(r0.b_m, r1.b_m);
-    c.kalker = {lerp(r0.c11, r1.c11), lerp(r0.c22, r1.c22), lerp(r0.c23, r1.c23), lerp(r0.c33, r1.c33)};
-    return c;
-  }
   contact::HertzInput hertz;
   hertz.normal_load_N = c.normal_load_N;
   hertz.wheel_rolling_curvature_1_per_m = cos_g / radius_m;
@@ -103,9 +100,8 @@ contact::CreepContact WheelsetContact::ContactOf(bool left, double y_m, double r
   return c;
 }
 
-WheelContactState WheelsetContact::Wheel(bool left, double y_m, double radius_m, double angle_rad,
-                                         double wheel_curvature_1_per_m, double rail_curvature_1_per_m,
-                                         const contact::Creepage& creepage, double speed_m_s) const {
+WheelContactState WheelsetContact::Wheel(double angle_rad, double radius_m, const contact::Creepage& creepage,
+                                         double speed_m_s, const contact::CreepContact* creep_contact) const {
   const auto& p = params_;
   WheelContactState w;
   w.normal_load_N = p.wheel_load_N / std::cos(angle_rad);
@@ -119,8 +115,7 @@ WheelContactState WheelsetContact::Wheel(bool left, double y_m, double radius_m,
     w.forces.spin_moment_N_m = f.f23_N_m * creepage.lateral - f.f33_N_m2 * creepage.spin_1_per_m;
     return w;
   }
-  const contact::CreepContact c = ContactOf(left, y_m, radius_m, angle_rad, wheel_curvature_1_per_m, rail_curvature_1_per_m);
-  w.forces = contact::ComputeCreepForces(p.creep, c, creepage, speed_m_s);
+  w.forces = contact::ComputeCreepForces(p.creep, *creep_contact, creepage, speed_m_s);
   return w;
 }
 
@@ -137,7 +132,29 @@ WheelsetContactForces WheelsetContact::Forces(const WheelsetMotion& motion, doub
   double wheel_curv_left = 0.0, wheel_curv_right = 0.0;
   double rail_curv_left = 1.0 / kConicalRailCrownRadius_m, rail_curv_right = 1.0 / kConicalRailCrownRadius_m;
   const double y = motion.lateral_relative_m;
-  if (p.geometry) {
+  contact::CreepContact contact_left, contact_right;
+  if (!row_y_.empty()) {
+    // One interval search for the geometry and both ellipses.
+    const double y_in = std::clamp(y, row_y_.front(), row_y_.back());
+    out.in_range = y_in == y;
+    const std::size_t i = pneushield::internal::IntervalOf(row_y_, y_in);
+    const ProfileColumns& c = profile_columns_;
+    auto at = [&](int k) { return pneushield::internal::HermiteValueIn(i, row_y_, c.values[k], c.slopes[k], y_in); };
+    r_left = at(kRadiusLeft);
+    r_right = at(kRadiusRight);
+    gamma_left = at(kAngleLeft);
+    gamma_right = at(kAngleRight);
+    for (bool left : {true, false}) {
+      contact::CreepContact& wheel = left ? contact_left : contact_right;
+      const int first = left ? kEllipseLeft : kEllipseRight;
+      wheel.normal_load_N = p.wheel_load_N / std::cos(left ? gamma_left : gamma_right);
+      wheel.material = p.material;
+      wheel.ellipse.ok = true;
+      wheel.ellipse.a_m = at(first);
+      wheel.ellipse.b_m = at(first + 1);
+      wheel.kalker = {at(first + 2), at(first + 3), at(first + 4), at(first + 5)};
+    }
+  } else if (p.geometry) {
     const contact::ContactGeometryTable& table = *p.geometry;
     const double y_in = std::clamp(y, table.y_min_m(), table.y_max_m());
     out.in_range = y_in == y;
@@ -170,8 +187,12 @@ WheelsetContactForces WheelsetContact::Forces(const WheelsetMotion& motion, doub
   left.spin_1_per_m = motion.yaw_rate_rad_s * std::cos(gamma_left) / v - s * std::sin(gamma_left) / r0;
   right.spin_1_per_m = motion.yaw_rate_rad_s * std::cos(gamma_right) / v + s * std::sin(gamma_right) / r0;
 
-  out.left = Wheel(true, y, r_left, gamma_left, wheel_curv_left, rail_curv_left, left, v);
-  out.right = Wheel(false, y, r_right, gamma_right, wheel_curv_right, rail_curv_right, right, v);
+  if (row_y_.empty() && p.coefficients_from_hertz) {
+    contact_left = ContactOf(r_left, gamma_left, wheel_curv_left, rail_curv_left);
+    contact_right = ContactOf(r_right, gamma_right, wheel_curv_right, rail_curv_right);
+  }
+  out.left = Wheel(gamma_left, r_left, left, v, &contact_left);
+  out.right = Wheel(gamma_right, r_right, right, v, &contact_right);
   out.left.lateral_force_N =
       out.left.forces.lateral_N * std::cos(gamma_left) - out.left.normal_load_N * std::sin(gamma_left);
   out.right.lateral_force_N =

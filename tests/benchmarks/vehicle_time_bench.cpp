@@ -1,14 +1,17 @@
 // Time-domain train speed: 60 s of the three-car (72-DOF) train at 300 km/h on German low-interference
-// track, five pneumatic subunits per joint, bilinear yaw dampers. "realtime_factor" = simulated s per
+// track, five pneumatic subunits per joint, bilinear yaw dampers; with profile contact and Polach or
+// FASTSIM creep on German high-interference track; the ramp-down. "realtime_factor" = simulated s per
 // CPU s (> 1: faster than real time). Analytic port Jacobian against CVODE's difference quotients;
 // the Newton systems by KLU on the Jacobian's pattern (the default) against dense LU.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
+#include "pneushield/vehicle/running_stability.hpp"
 #include "pneushield/vehicle/time_domain.hpp"
 #include "pneushield/vehicle/track.hpp"
 #include "pneushield/vehicle/train.hpp"
+#include "pneushield/vehicle/train_contact.hpp"
 
 namespace pneushield::vehicle {
 namespace {
@@ -59,11 +62,81 @@ void BM_TrainTraditionalAnalyticJacobianDenseLu(benchmark::State& state) {
   TrainTimeDomain(state, true, IntercarElement::kNone, sim::LinearSolverType::kDense);
 }
 
+// The contact of every wheelset from S1002 wheels on 60E1 rails (the default rail inclination 1:40, the
+// geometry table smoothed as the vehicle job smooths it) with a saturating creep law, on German
+// high-interference track (seed 1, the shipped experiments' track): the contact's own cost and the steps
+// its non-smoothness costs.
+TrainParams ProfileTrain(contact::CreepLawKind law) {
+  TrainParams params;
+  params.intercar.element = IntercarElement::kWindshield;
+  params.intercar.windshield.subunit_count = 5;
+  params.secondary.yaw_damper.law = DamperLaw::kBilinear;
+  params.contact.geometry = ContactGeometryKind::kProfiles;
+  params.contact.creep_law = law;
+  PrepareContact(&params.contact, params.wheelset, "");
+  return params;
+}
+
+void TrainProfileContact(benchmark::State& state, contact::CreepLawKind law) {
+  const TrainParams params = ProfileTrain(law);
+  const double speed = 300.0 / 3.6;
+  const LinearTrainModel model = BuildTrain(params, speed);
+  const TrackSpectrum spectrum = TrackSpectrum::German(true);
+  const double duration = static_cast<double>(state.range(0));
+  const double pi2 = 2 * 3.14159265358979323846;
+  const TrackProfile profile(spectrum, AllTrackComponents(), speed * (duration + 1) + 80.0, pi2 * 0.1 / speed,
+                             pi2 * 40.0 / speed, 1);
+  TimeDomainOptions options;
+  options.duration_s = duration;
+  options.warmup_s = 1.0;
+  options.sample_rate_Hz = 200.0;
+  sim::OdeStatistics statistics;
+  for (auto _ : state) {
+    const TimeDomainResult r = SimulateTimeDomain(model, ProfileInputs(model, profile), options);
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+    statistics = r.statistics;
+  }
+  state.counters["steps"] = static_cast<double>(statistics.steps);
+  state.counters["jacobians"] = static_cast<double>(statistics.jacobian_evaluations);
+  state.counters["rhs"] = static_cast<double>(statistics.rhs_evaluations);
+  state.counters["error_test_failures"] = static_cast<double>(statistics.error_test_failures);
+  state.counters["nonlinear_failures"] = static_cast<double>(statistics.nonlinear_failures);
+  state.counters["realtime_factor"] =
+      benchmark::Counter((duration + options.warmup_s) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_TrainProfilesPolach(benchmark::State& state) { TrainProfileContact(state, contact::CreepLawKind::kPolach); }
+void BM_TrainProfilesFastsim(benchmark::State& state) { TrainProfileContact(state, contact::CreepLawKind::kFastsim); }
+
+// The ramp-down of the nonlinear stability analysis (500 -> 200 km/h at 1 km/h/s after a 5 mm offset
+// of the leading wheelset, ideal track, profiles and Polach): 300 s simulated.
+void BM_TrainRampDownPolach(benchmark::State& state) {
+  TrainParams params = ProfileTrain(contact::CreepLawKind::kPolach);
+  params.contact.time_domain_contact = true;
+  RampDownOptions ramp;
+  const LinearTrainModel model = BuildTrain(params, ramp.speed_start_km_h / 3.6);
+  ramp.time.sample_rate_Hz = 100.0;
+  sim::OdeStatistics statistics;
+  for (auto _ : state) {
+    const RampDownResult r = RampDown(model, ramp);
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+    statistics = r.statistics;
+  }
+  state.counters["steps"] = static_cast<double>(statistics.steps);
+  state.counters["jacobians"] = static_cast<double>(statistics.jacobian_evaluations);
+  state.counters["rhs"] = static_cast<double>(statistics.rhs_evaluations);
+  const double simulated = (ramp.speed_start_km_h - ramp.speed_end_km_h) / ramp.deceleration_km_h_per_s;
+  state.counters["realtime_factor"] = benchmark::Counter(simulated * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_TrainWindshieldAnalyticJacobian)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_TrainWindshieldDifferenceJacobian)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_TrainTraditionalAnalyticJacobian)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_TrainWindshieldAnalyticJacobianDenseLu)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_TrainTraditionalAnalyticJacobianDenseLu)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_TrainProfilesPolach)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_TrainProfilesFastsim)->Arg(60)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_TrainRampDownPolach)->Iterations(1)->Repetitions(3)->Unit(benchmark::kSecond)->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace pneushield::vehicle

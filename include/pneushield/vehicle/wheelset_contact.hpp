@@ -91,20 +91,26 @@ class WheelsetContact {
   WheelsetContactForces Forces(const WheelsetMotion& motion, double speed_m_s, double travel_sign) const;
 
  private:
-  // The Hertz ellipse and Kalker's coefficients of one wheel at its contact (solved, or interpolated in
-  // the per-row table below).
-  contact::CreepContact ContactOf(bool left, double y_m, double radius_m, double angle_rad, double wheel_curvature_1_per_m,
+  // The Hertz ellipse and Kalker's coefficients of one wheel at its contact, solved.
+  contact::CreepContact ContactOf(double radius_m, double angle_rad, double wheel_curvature_1_per_m,
                                   double rail_curvature_1_per_m) const;
-  WheelContactState Wheel(bool left, double y_m, double radius_m, double angle_rad, double wheel_curvature_1_per_m,
-                          double rail_curvature_1_per_m, const contact::Creepage& creepage, double speed_m_s) const;
+  // One wheel's creep forces; creep_contact: its ellipse (used when coefficients_from_hertz).
+  WheelContactState Wheel(double angle_rad, double radius_m, const contact::Creepage& creepage, double speed_m_s,
+                          const contact::CreepContact* creep_contact) const;
   WheelsetContactParams params_;
-  // Profiles: each geometry row's ellipse and coefficients per side, solved once (the Hertz solve is
-  // ~20 us, the right-hand side needs 2 per wheelset); interpolated linearly between the rows.
-  struct EllipseRow {
-    double a_m, b_m, c11, c22, c23, c33;
+  // Profiles: per geometry row the rolling radii, contact angles and each wheel's ellipse and Kalker
+  // coefficients (a, b, C11, C22, C23, C33), solved once (the Hertz solve is ~20 us, a right-hand side
+  // needs 24) and interpolated by the geometry table's monotone cubic: one interval search per call,
+  // and the ellipse as smooth in y as the geometry (linear interpolation put a kink in the creep
+  // forces at every row, which the integrator resolved with extra steps).
+  enum ProfileField { kRadiusLeft, kRadiusRight, kAngleLeft, kAngleRight, kEllipseLeft, kEllipseRight = kEllipseLeft + 6 };
+  static constexpr int kEllipseFields = 6;
+  static constexpr int kProfileFields = kEllipseRight + kEllipseFields;
+  struct ProfileColumns {
+    std::vector<double> values[kProfileFields], slopes[kProfileFields];
   };
-  std::vector<double> row_y_;
-  std::vector<EllipseRow> left_rows_, right_rows_;
+  std::vector<double> row_y_;  // empty: no per-row table
+  ProfileColumns profile_columns_;
 };
 
 }  // namespace pneushield::vehicle
