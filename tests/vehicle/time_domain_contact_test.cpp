@@ -1,15 +1,18 @@
 // The train's time domain with nonlinear wheel-rail contacts: the plumbing (a contact equal to the
 // folded linear law changes nothing), a cone-built geometry table with the linear law equals the conical
-// model (CONTACT.md 9), and the flange bounds the hunting that diverges without it.
+// model (CONTACT.md 9), the flange bounds the hunting that diverges without it, and the profile
+// benchmark case's ride indices are converged in the solver tolerances.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "pneushield/contact/contact_geometry.hpp"
+#include "pneushield/vehicle/ride_index.hpp"
 #include "pneushield/vehicle/time_domain.hpp"
 #include "pneushield/vehicle/track.hpp"
 #include "pneushield/vehicle/train.hpp"
+#include "pneushield/vehicle/train_contact.hpp"
 #include "pneushield/vehicle/wheelset_contact.hpp"
 
 namespace pneushield::vehicle {
@@ -131,6 +134,57 @@ TEST(TrainContactTimeDomain, TheFlangeBoundsHuntingThatDivergesWithoutIt) {
   // stable conical train's wheelsets ~13 mm off the centre line.
   EXPECT_GT(largest, 0.0075);
   EXPECT_LT(largest, 0.0075 + 0.003);
+}
+
+}  // namespace
+}  // namespace pneushield::vehicle
+
+namespace pneushield::vehicle {
+namespace {
+
+TEST(TrainContactTimeDomain, ProfileBenchmarkCaseRideIsConvergedInTheTolerances) {
+  // vehicle_time_bench's profile case shortened to 5 s: the pneumatic windshield (five subunits),
+  // bilinear yaw dampers, S1002 on 60E1 at 1:40 with Polach creep, German high-interference track. Its
+  // floor-centre Sperling indices and RMS at the default tolerances agree with the run at half of them
+  // (the reference) to the ride comparisons' resolution.
+  constexpr double kSperling = 0.01, kRmsRelative = 0.01;
+  TrainParams params;
+  params.intercar.element = IntercarElement::kWindshield;
+  params.intercar.windshield.subunit_count = 5;
+  params.secondary.yaw_damper.law = DamperLaw::kBilinear;
+  params.contact.geometry = ContactGeometryKind::kProfiles;
+  params.contact.creep_law = contact::CreepLawKind::kPolach;
+  PrepareContact(&params.contact, params.wheelset, "");
+  const LinearTrainModel model = BuildTrain(params, kSpeed);
+  const TrackProfile track = Track(5.0);
+  TimeDomainOptions standard;
+  standard.duration_s = 5.0;
+  standard.warmup_s = 1.0;
+  standard.sample_rate_Hz = 200.0;
+  TimeDomainOptions reference = standard;
+  reference.rtol *= 0.5;
+  reference.atol_displacement *= 0.5;
+  reference.atol_velocity *= 0.5;
+  reference.atol_pressure_Pa *= 0.5;
+  const TimeDomainResult a = SimulateTimeDomain(model, ProfileInputs(model, track), standard);
+  const TimeDomainResult b = SimulateTimeDomain(model, ProfileInputs(model, track), reference);
+  ASSERT_TRUE(a.ok) << a.message;
+  ASSERT_TRUE(b.ok) << b.message;
+  int compared = 0;
+  for (std::size_t c = 0; c < model.outputs.size(); ++c) {
+    const OutputRole& role = model.outputs[c].role;
+    if (role.quantity != OutputQuantity::kAcceleration || role.position != OutputPosition::kFloorCentre) continue;
+    if (role.direction != Axis::kY && role.direction != Axis::kZ) continue;
+    const RideDirection direction = role.direction == Axis::kY ? RideDirection::kLateral : RideDirection::kVertical;
+    const std::vector<RideWindow> wa = WindowedRide(a.channels[c], standard.sample_rate_Hz, direction, 5.0);
+    const std::vector<RideWindow> wb = WindowedRide(b.channels[c], standard.sample_rate_Hz, direction, 5.0);
+    ASSERT_EQ(wa.size(), 1u);
+    ASSERT_EQ(wb.size(), 1u);
+    EXPECT_NEAR(wa[0].sperling, wb[0].sperling, kSperling) << model.outputs[c].name;
+    EXPECT_NEAR(wa[0].rms, wb[0].rms, kRmsRelative * wb[0].rms) << model.outputs[c].name;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 6);  // lateral and vertical of three cars
 }
 
 }  // namespace

@@ -1,12 +1,14 @@
 // The wheelset's nonlinear wheel-rail contact against closed forms: the conical geometry with constant
 // coefficients is VEHICLE.md's linear law; a cone-built geometry table gives the same forces; the flange
-// spring acts beyond its clearance only; saturating laws dissipate and stay below mu N.
+// spring acts beyond its clearance only; saturating laws dissipate and stay below mu N; with profiles,
+// each wheel's creep forces at a table row are those of its own Hertz ellipse.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "pneushield/contact/contact_geometry.hpp"
+#include "pneushield/contact/profile.hpp"
 #include "pneushield/core/error.hpp"
 #include "pneushield/vehicle/wheelset_contact.hpp"
 
@@ -122,6 +124,53 @@ TEST(WheelsetContact, SaturatingLawsDissipateAndStayBelowTheFrictionLimit) {
         const double tangential = std::hypot(w->forces.longitudinal_N, w->forces.lateral_N);
         EXPECT_LE(tangential, 0.3 * w->normal_load_N * (1 + 1e-9)) << contact::ToString(law) << " trial " << trial;
       }
+    }
+  }
+}
+
+TEST(WheelsetContact, ProfileRowsCarryTheirOwnHertzEllipse) {
+  // S1002 on 60E1 at 1:40, Polach: at a table row the interpolated ellipse and Kalker coefficients are
+  // the row's own (the cubic passes through its knots), so each wheel's forces equal Polach's on the
+  // Hertz ellipse solved here from the row's curvatures.
+  contact::ProfilePair pair;
+  pair.wheel_left = pair.wheel_right = contact::BuiltInProfile("S1002", contact::ProfileKind::kWheel);
+  pair.rail_left = pair.rail_right = contact::BuiltInProfile("60E1", contact::ProfileKind::kRail);
+  pair.mounting.rail_inclination = 1.0 / 40.0;
+  auto table = std::make_shared<contact::ContactGeometryTable>(
+      contact::SmoothedContactGeometry(contact::ComputeContactGeometry(pair, {}), 1e-4));
+  WheelsetContactParams p = ConicalLinear();
+  p.geometry = table;
+  p.coefficients_from_hertz = true;
+  p.creep.kind = contact::CreepLawKind::kPolach;
+  p.creep.friction_coefficient = 0.3;
+  const WheelsetContact contact(p);
+  constexpr double kRelative = 1e-12;  // the same arithmetic up to rounding
+  std::mt19937 rng(14);
+  for (std::size_t k = 20; k < table->rows().size() - 20; k += 37) {
+    const contact::ContactGeometryRow& row = table->rows()[k];
+    WheelsetMotion m = RandomMotion(rng);
+    m.lateral_relative_m = row.y_m;
+    const WheelsetContactForces f = contact.Forces(m, kSpeed, 1.0);
+    for (bool left : {true, false}) {
+      const contact::WheelContact& geometry = left ? row.left : row.right;
+      const WheelContactState& wheel = left ? f.left : f.right;
+      contact::HertzInput hertz;
+      const double cos_g = std::cos(geometry.contact_angle_rad);
+      hertz.normal_load_N = kWheelLoad / cos_g;
+      hertz.wheel_rolling_curvature_1_per_m = cos_g / geometry.rolling_radius_m;
+      hertz.wheel_lateral_curvature_1_per_m = geometry.wheel_curvature_1_per_m;
+      hertz.rail_lateral_curvature_1_per_m = geometry.rail_curvature_1_per_m;
+      contact::CreepContact expected;
+      expected.normal_load_N = hertz.normal_load_N;
+      expected.ellipse = contact::SolveHertz(hertz);
+      if (!expected.ellipse.ok) continue;  // conformal: the contact's own fallback applies
+      expected.kalker = contact::KalkerCoefficientsAt(expected.ellipse.a_m / expected.ellipse.b_m, expected.material.poisson_ratio);
+      const contact::CreepForces want = contact::ComputeCreepForces(p.creep, expected, wheel.creepage, kSpeed);
+      const double scale = 1e-3 * kWheelLoad + std::abs(want.lateral_N) + std::abs(want.longitudinal_N);
+      EXPECT_NEAR(wheel.forces.longitudinal_N, want.longitudinal_N, kRelative * scale) << "y = " << row.y_m;
+      EXPECT_NEAR(wheel.forces.lateral_N, want.lateral_N, kRelative * scale) << "y = " << row.y_m;
+      EXPECT_NEAR(wheel.forces.spin_moment_N_m, want.spin_moment_N_m, kRelative * (std::abs(want.spin_moment_N_m) + 1.0))
+          << "y = " << row.y_m;
     }
   }
 }
