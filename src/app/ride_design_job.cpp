@@ -20,8 +20,10 @@
 #include "pneushield/core/parallel_for.hpp"
 #include "pneushield/design/design_config.hpp"
 #include "pneushield/design/design_search.hpp"
+#include "pneushield/fit/uncertainty.hpp"
 #include "pneushield/report/plot.hpp"
 #include "pneushield/vehicle/train_config.hpp"
+#include "fit_samples.hpp"
 #include "ride_design.hpp"
 #include "ride_design_job.hpp"
 #include "vehicle_job_time_domain.hpp"
@@ -128,6 +130,50 @@ double BandRms(const vehicle::Spectrum& s, double f_lo, double f_hi) {
   return std::sqrt(sum);
 }
 
+// The robust objective's pieces: the samples of the fit's parameters and each sample's J at one design.
+struct RobustSamples {
+  std::vector<FreeParameter> free;
+  std::vector<std::vector<double>> values;  // [sample][free parameter], natural units
+};
+
+// J at every sample (the design's subunit with the fitted parameters replaced); the first failure's message
+// in *failure (empty when every sample was evaluated).
+std::vector<double> SampleObjectives(const RideEvaluator& evaluator, const RobustSamples& samples,
+                                     const WindshieldParams& design, std::string* failure) {
+  std::vector<double> objectives;
+  for (std::size_t i = 0; i < samples.values.size(); ++i) {
+    const RideEvaluation e = evaluator.Evaluate(WithFittedValues(design, samples.free, samples.values[i]));
+    if (!e.design.ok()) {
+      if (failure->empty()) *failure = "robust sample " + std::to_string(i) + ": " + e.design.failure_message;
+      objectives.push_back(kNaN);
+    } else {
+      objectives.push_back(e.design.objective);
+    }
+  }
+  return objectives;
+}
+
+// The design's constraints as the nominal evaluation gives them, its objective the quantile of J over the
+// samples (failed when a sample fails: a quantile over fewer samples would not compare across designs).
+DesignEvaluation RobustEvaluation(const RideEvaluator& evaluator, const RobustSamples& samples, double quantile,
+                                  const WindshieldParams& design) {
+  DesignEvaluation e = evaluator.Evaluate(design).design;
+  if (!e.ok()) return e;
+  std::string failure;
+  std::vector<double> objectives = SampleObjectives(evaluator, samples, design, &failure);
+  if (!failure.empty()) {
+    e.failed = true;
+    e.failure_message = failure;
+    e.objective = std::numeric_limits<double>::infinity();
+    e.constraints.feasible = false;
+    e.constraints.relative_violation = std::numeric_limits<double>::infinity();
+    return e;
+  }
+  std::sort(objectives.begin(), objectives.end());
+  e.objective = Quantile(objectives, quantile);
+  return e;
+}
+
 struct VerificationVariant {
   std::string name, description;
   vehicle::TrainParams train;
@@ -173,7 +219,7 @@ int RunRideDesignJob(const ExperimentConfig& config, const DesignConfig& design,
   ProgressReporter progress("design", static_cast<std::size_t>(counts), context.progress);
   std::mutex progress_mutex;
   const auto t_search = std::chrono::steady_clock::now();
-  const DesignSearchResult result = RunDesignSearch(
+  const DesignSearchResult nominal_result = RunDesignSearch(
       [&evaluator](const WindshieldParams& p) { return evaluator.Evaluate(p).design; }, design.study, context.threads,
       [&](const CountDesign& d) {
         progress.Advance();
@@ -182,6 +228,88 @@ int RunRideDesignJob(const ExperimentConfig& config, const DesignConfig& design,
                          " after " + std::to_string(d.evaluations) + " evaluations");
       });
   progress.Finish();
+
+  // The robust search: the same search over the quantile of J at the fit's samples (common random numbers:
+  // the same samples for every design). The nominal optimum competes at its count, so the returned design's
+  // quantile is never worse than the nominal optimum's.
+  DesignSearchResult result = nominal_result;
+  nlohmann::json robust_doc;
+  if (target.robust) {
+    const RideRobust& robust = *target.robust;
+    const FitSource fit = robust.fit_result.empty()
+                              ? RunFit(robust.fit_experiment, "design.target.robust", context.threads)
+                              : ReadFitResult(robust.fit_result, "design.target.robust");
+    if (!fit.converged) warnings.push_back("design.target.robust: the fit did not converge: its covariance describes where it stopped");
+    RobustSamples samples;
+    samples.free = fit.spec.free;
+    samples.values = FittedParameterSamples(fit, robust.samples, robust.seed);
+    const DesignScorer scorer = [&](const WindshieldParams& p) {
+      return RobustEvaluation(evaluator, samples, robust.quantile, p);
+    };
+    ProgressReporter robust_progress("robust design", static_cast<std::size_t>(counts), context.progress);
+    result = RunDesignSearch(scorer, design.study, context.threads, [&](const CountDesign& d) {
+      robust_progress.Advance();
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      robust_progress.Message(std::to_string(d.subunit_count) + " subunit(s): robust objective " +
+                              FormatNumber(d.objective()) + " after " + std::to_string(d.evaluations) + " evaluations");
+    });
+    robust_progress.Finish();
+    result.evaluations += nominal_result.evaluations;
+    result.failed_evaluations += nominal_result.failed_evaluations;
+    bool nominal_kept = false;
+    nlohmann::json nominal_json;
+    if (nominal_result.best >= 0) {
+      CountDesign nominal = nominal_result.by_count[static_cast<std::size_t>(nominal_result.best)];
+      nominal.evaluation = scorer(nominal.params);
+      nominal.feasible = nominal.evaluation.ok() && nominal.evaluation.constraints.feasible;
+      for (CountDesign& d : result.by_count)
+        if (d.subunit_count == nominal.subunit_count && nominal.feasible &&
+            (!d.feasible || nominal.objective() < d.objective())) {
+          d = nominal;
+          nominal_kept = true;
+        }
+      result.best = -1;
+      for (std::size_t i = 0; i < result.by_count.size(); ++i)
+        if (result.by_count[i].feasible &&
+            (result.best < 0 || result.by_count[i].objective() < result.by_count[static_cast<std::size_t>(result.best)].objective()))
+          result.best = static_cast<int>(i);
+      std::string failure;
+      nominal_json = {{"subunit_count", nominal.subunit_count},
+                      {"variables", VariablesJson(design.study, nominal.variables)},
+                      {"objective", Number(evaluator.Evaluate(nominal.params).design.objective)},
+                      {"quantile_objective", Number(nominal.objective())},
+                      {"sample_objectives", SampleObjectives(evaluator, samples, nominal.params, &failure)}};
+    }
+    nlohmann::json robust_json;
+    if (result.best >= 0) {
+      const CountDesign& best = result.by_count[static_cast<std::size_t>(result.best)];
+      std::string failure;
+      robust_json = {{"subunit_count", best.subunit_count},
+                     {"variables", VariablesJson(design.study, best.variables)},
+                     {"objective", Number(evaluator.Evaluate(best.params).design.objective)},
+                     {"quantile_objective", Number(best.objective())},
+                     {"sample_objectives", SampleObjectives(evaluator, samples, best.params, &failure)}};
+    }
+    nlohmann::json sample_values = nlohmann::json::array();
+    for (const std::vector<double>& v : samples.values) {
+      nlohmann::json row = nlohmann::json::object();
+      for (std::size_t k = 0; k < samples.free.size(); ++k) row[samples.free[k].name] = v[k];
+      sample_values.push_back(row);
+    }
+    robust_doc = {{"quantile", robust.quantile},
+                  {"samples", robust.samples},
+                  {"seed", robust.seed},
+                  {"fit", robust.fit_result.empty() ? robust.fit_experiment : robust.fit_result},
+                  {"sample_parameters", sample_values},
+                  {"nominal_design", nominal_json},
+                  {"robust_design", robust_json},
+                  {"nominal_design_kept", nominal_kept},
+                  {"definition", "each design's objective is the " + FormatNumber(robust.quantile) + " quantile of J over " +
+                                     std::to_string(robust.samples) +
+                                     " Latin-hypercube samples of the fit's parameters (the same for every design); "
+                                     "the constraints are the design's own. design_by_count.csv and the grids' "
+                                     "evaluations are the nominal design's J"}};
+  }
   const double search_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_search).count();
 
   nlohmann::json doc;
@@ -228,6 +356,7 @@ int RunRideDesignJob(const ExperimentConfig& config, const DesignConfig& design,
     by_count.push_back(j);
   }
   doc["by_count"] = by_count;
+  if (target.robust) doc["robust"] = robust_doc;
   doc["evaluations"] = result.evaluations;
   doc["failed_evaluations"] = result.failed_evaluations;
   out.WriteTable("design_by_count.csv", ByCountTable(result, design.study, evaluator));
@@ -268,6 +397,12 @@ int RunRideDesignJob(const ExperimentConfig& config, const DesignConfig& design,
                 " on the search grid, " + FormatSignificant(best_final.design.objective, 4) +
                 " on the analysis grid, against " + FormatSignificant(reference_final.design.objective, 4) +
                 " for vehicle.intercar.windshield (" + std::to_string(reference.subunit_count) + " subunits).";
+    if (target.robust && robust_doc["nominal_design"].is_object() && robust_doc["nominal_design"]["quantile_objective"].is_number())
+      statement += " Robust: the " + FormatNumber(target.robust->quantile) + " quantile of J over " +
+                   std::to_string(target.robust->samples) + " samples of the fit's parameters is " +
+                   FormatSignificant(best.objective(), 4) + " for this design, " +
+                   FormatSignificant(robust_doc["nominal_design"]["quantile_objective"].get<double>(), 4) +
+                   " for the nominal optimum.";
 
     // The map near the optimum: orifice x auxiliary volume over their bounds at the returned count.
     int io = -1, ia = -1;
@@ -453,6 +588,11 @@ int RunRideDesignJob(const ExperimentConfig& config, const DesignConfig& design,
 
 void ValidateRideDesign(const ExperimentConfig& config, const DesignConfig& design) {
   (void)ride_design::MakeRideSetup(config, design);
+  if (design.ride.robust) {
+    const RideRobust& robust = *design.ride.robust;
+    if (robust.fit_result.empty()) (void)LoadFitConfig(robust.fit_experiment, "design.target.robust.fit_experiment", true);
+    else (void)ReadFitResult(robust.fit_result, "design.target.robust");
+  }
 }
 
 }  // namespace pneushield

@@ -27,6 +27,7 @@
 #include "pneushield/report/plot.hpp"
 #include "pneushield/sim/characterize.hpp"
 #include "pneushield/vehicle/train_config.hpp"
+#include "fit_samples.hpp"
 #include "vehicle_job_analyses.hpp"
 #include "vehicle_job_channels.hpp"
 #include "vehicle_job_config.hpp"
@@ -120,109 +121,6 @@ nlohmann::json ToJson(const UncertaintySpec& s) {
   if (s.fit_experiment.empty()) j.erase("fit_experiment");
   j["candidate_tests"] = CandidateKeys().ToJson(s.candidate_tests);
   return j;
-}
-
-// The fit: its config (the rig's model, the free parameters, the residual options) and its estimate.
-struct FitSource {
-  ExperimentConfig config;
-  FitSpec spec;
-  std::vector<double> values;      // natural units, one per free parameter
-  std::vector<double> covariance;  // fitted coordinates, P x P row-major
-  std::vector<std::string> coordinate_names;
-  double rms_residual_N = kNaN;
-  double independent_fraction = 1.0;  // effective points / residuals of the fit
-  int phase_points = 0;               // per rig test
-  int conditions = 0;
-  bool converged = true;
-  std::vector<std::string> data_files;
-};
-
-struct FitConfig {
-  ExperimentConfig config;
-  FitSpec spec;
-  DataSection data;  // with_data only
-};
-
-// The fit's config file; its errors name the key that points at it and the file.
-FitConfig LoadFitConfig(const fs::path& file, const std::string& key, bool with_data) {
-  try {
-    FitConfig f;
-    f.config = LoadExperiment(file);
-    if (f.config.kind != "fit") throw InputError("kind = \"" + f.config.kind + "\": must be a fit config");
-    if (f.config.model != ModelFamily::kWindshield)
-      throw InputError("model = \"" + ToString(f.config.model) + "\": the uncertainty job carries windshield parameters");
-    f.spec = ParseFitSpec(f.config);
-    if (with_data) {
-      if (f.config.data.is_null()) throw InputError("data: required for kind \"fit\"");
-      f.data = ParseDataSection(f.config.data, "data");
-    }
-    return f;
-  } catch (const InputError& error) {
-    throw InputError("uncertainty." + key + " (" + file.string() + "): " + error.what());
-  }
-}
-
-std::string CoordinateName(const FreeParameter& p) { return p.log_scale ? "ln(" + p.name + ")" : p.name + "/scale"; }
-
-// From fit.json and the config.resolved.json of its run.
-FitSource ReadFitResult(const std::string& fit_json) {
-  FitSource f;
-  FitConfig c = LoadFitConfig(fs::path(fit_json).parent_path() / "config.resolved.json", "fit_result", false);
-  f.config = std::move(c.config);
-  f.spec = std::move(c.spec);
-  const nlohmann::json j = ReadJsonFile(fit_json);
-  const std::string where = "uncertainty.fit_result = \"" + fit_json + "\": ";
-  try {
-    const auto& cov = j.at("covariance");
-    if (!cov.at("available").get<bool>() || cov.value("rank_deficient", false))
-      throw InputError(where + "the fit's covariance is not available or rank deficient (" +
-                       cov.value("message", std::string()) + "): nothing to propagate");
-    const std::size_t p = f.spec.free.size();
-    const auto& matrix = cov.at("matrix");
-    if (matrix.size() != p) throw InputError(where + "covariance.matrix is not " + std::to_string(p) + " x " + std::to_string(p));
-    for (std::size_t a = 0; a < p; ++a) {
-      const FreeParameter& free = f.spec.free[a];
-      if (cov.at("coordinates").at(a).get<std::string>() != CoordinateName(free))
-        throw InputError(where + "covariance.coordinates[" + std::to_string(a) + "] is not " + CoordinateName(free));
-      f.values.push_back(j.at("parameters").at(free.name).at("value").get<double>());
-      for (std::size_t b = 0; b < p; ++b) f.covariance.push_back(matrix.at(a).at(b).get<double>());
-    }
-    f.rms_residual_N = j.at("rms_residual_N").get<double>();
-    const double count = j.at("residual_count").get<double>();
-    f.independent_fraction = std::min(1.0, j.at("effective_points").get<double>() / count);
-    f.conditions = static_cast<int>(j.at("conditions").size());
-    f.phase_points = static_cast<int>(std::lround(count / f.conditions));
-    f.converged = j.at("solver").at("converged").get<bool>();
-    for (const auto& file : j.at("data_files")) f.data_files.push_back(file.get<std::string>());
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(where + "not a fit.json written by a fit run (" + error.what() + ")");
-  }
-  return f;
-}
-
-// Runs the fit config in-process, as `pneushield fit` would (without its outputs).
-FitSource RunFit(const std::string& fit_config, int threads) {
-  FitSource f;
-  FitConfig c = LoadFitConfig(fit_config, "fit_experiment", true);
-  f.config = std::move(c.config);
-  f.spec = std::move(c.spec);
-  f.spec.options.threads = threads;  // the fit's result does not depend on it
-  const DataSection& data = c.data;
-  std::vector<FitCondition> conditions;
-  for (const PreprocessedLoop& loop : LoadMeasuredLoops(data, threads)) conditions.push_back(MakeFitCondition(loop, f.spec.weights));
-  const FitResult result = FitParameters(f.spec.model, f.spec.free, conditions, f.spec.options);
-  if (!result.covariance_available || result.covariance_rank_deficient)
-    throw NumericalError("uncertainty.fit_experiment: the fit's covariance is not available or rank deficient (" +
-                         result.covariance_message + "): nothing to propagate");
-  for (const auto& p : result.parameters) f.values.push_back(p.value);
-  f.covariance = result.covariance;
-  f.rms_residual_N = result.rms_residual_N;
-  f.independent_fraction = std::min(1.0, result.effective_points / static_cast<double>(result.residual_count));
-  f.conditions = static_cast<int>(conditions.size());
-  f.phase_points = static_cast<int>(conditions.front().size());
-  f.converged = result.converged;
-  f.data_files = data.files;
-  return f;
 }
 
 // The train: the `vehicle` section with the top-level windshield at every joint (element `windshield`).
@@ -367,9 +265,9 @@ std::vector<KeySectionDoc> UncertaintyJobKeyDocs() { return {UncertaintyKeys().D
 void ValidateUncertaintyJob(const ExperimentConfig& config) {
   const Setup setup = ParseSetup(config);
   if (!setup.spec.fit_result.empty()) {
-    (void)ReadFitResult(setup.spec.fit_result);
+    (void)ReadFitResult(setup.spec.fit_result, "uncertainty");
   } else {
-    (void)LoadFitConfig(setup.spec.fit_experiment, "fit_experiment", true);
+    (void)LoadFitConfig(setup.spec.fit_experiment, "uncertainty.fit_experiment", true);
   }
 }
 
@@ -377,7 +275,7 @@ int RunUncertaintyJob(const ExperimentConfig& config, const RunContext& context)
   const Setup setup = ParseSetup(config);
   const UncertaintySpec& spec = setup.spec;
   std::ostream& log = LogStream(context);
-  const FitSource fit = spec.fit_result.empty() ? RunFit(spec.fit_experiment, context.threads) : ReadFitResult(spec.fit_result);
+  const FitSource fit = spec.fit_result.empty() ? RunFit(spec.fit_experiment, "uncertainty", context.threads) : ReadFitResult(spec.fit_result, "uncertainty");
   const std::vector<FreeParameter>& free = fit.spec.free;
   const int np = static_cast<int>(free.size());
   std::vector<std::string> warnings;

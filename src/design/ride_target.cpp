@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "pneushield/config/json_reader.hpp"
 #include "pneushield/core/enum_names.hpp"
@@ -36,7 +37,28 @@ const KeyTable<RideTarget>& RideKeys() {
                "windshield, the `vehicle.intercar.windshield` given and the inter-car dampers: ride_verification.csv"),
        IntegerKey("map_points", &S::map_points, Within(0, 50, false, false),
                   "points per axis of the ride map over orifice diameter x auxiliary volume at the returned count "
-                  "(ride_map.csv, plots/ride_map.svg); 0 = none")});
+                  "(ride_map.csv, plots/ride_map.svg); 0 = none"),
+       CustomKey<S>("robust", "–", "–", "see `design.target.robust`",
+                    "the robust objective: a quantile of J over samples of a fit's parameters (off unless given)")});
+  return table;
+}
+
+const KeyTable<RideRobust>& RobustKeys() {
+  using S = RideRobust;
+  static const KeyTable<S> table(
+      "design.target.robust",
+      {StringKey("fit_result", &S::fit_result, {}, "",
+                 "a fit run's fit.json (its config.resolved.json beside it gives the fit's model); relative to the "
+                 "working directory, like data.files. Give this or fit_experiment"),
+       StringKey("fit_experiment", &S::fit_experiment, {}, "",
+                 "a fit config, run first in-process; relative to the working directory. Give this or fit_result"),
+       IntegerKey("samples", &S::samples, AtLeast(1.0),
+                  "Latin-hypercube samples of the fitted coordinates in the fit's covariance (as the uncertainty job "
+                  "draws them), the same for every design; each design costs this many ride evaluations"),
+       SeedKey("seed", &S::seed, "seeds the Latin hypercube (the same samples on every platform)"),
+       NumberKey("quantile", &S::quantile, "–", Within(0.0, 1.0, false, false, "must lie in [0, 1]"),
+                 "the design's objective is this quantile of J over the samples (linear between order statistics; "
+                 "1 = the worst sample)")});
   return table;
 }
 
@@ -142,6 +164,17 @@ RideTarget ParseRideTarget(const nlohmann::json& section, const std::string& pat
     if ((t.search_grid.f_max_Hz - t.search_grid.f_min_Hz) / t.search_grid.df_Hz > 1e5)
       g->Fail("df_Hz", t.search_grid.df_Hz, "more than 1e5 grid points");
   }
+  if (auto robust = r.Object("robust")) {
+    RideRobust b = RobustKeys().Parse(*robust, RideRobust{});
+    if (b.fit_result.empty() == b.fit_experiment.empty())
+      robust->Fail(b.fit_result.empty() ? "fit_result" : "fit_experiment", b.fit_result.empty() ? "" : b.fit_experiment,
+                   "give exactly one of fit_result (a fit.json) and fit_experiment (a fit config)");
+    const std::string key = b.fit_result.empty() ? "fit_experiment" : "fit_result";
+    std::string& file = b.fit_result.empty() ? b.fit_experiment : b.fit_result;
+    if (!std::filesystem::is_regular_file(file)) robust->Fail(key, file, "no such file");
+    file = std::filesystem::absolute(file).lexically_normal().string();
+    t.robust = b;
+  }
   RideKeys().Finish(r, t);
   return t;
 }
@@ -159,6 +192,12 @@ nlohmann::json RideTarget::ToJson() const {
     if (!std::isfinite(c[key].get<double>())) c.erase(key);
   j["constraints"] = c;
   j["search_grid"] = GridKeys().ToJson(search_grid);
+  if (robust) {
+    nlohmann::json b = RobustKeys().ToJson(*robust);
+    if (robust->fit_result.empty()) b.erase("fit_result");
+    if (robust->fit_experiment.empty()) b.erase("fit_experiment");
+    j["robust"] = b;
+  }
   return j;
 }
 
@@ -186,7 +225,8 @@ double RideTarget::Combine(const std::vector<double>& reduced) const {
 }
 
 std::vector<KeySectionDoc> RideTargetKeyDocs() {
-  return {RideKeys().Docs(), ObjectiveKeys().Docs(), TermKeys().Docs(), ConstraintKeys().Docs(), GridKeys().Docs()};
+  return {RideKeys().Docs(), ObjectiveKeys().Docs(), TermKeys().Docs(), ConstraintKeys().Docs(), GridKeys().Docs(),
+          RobustKeys().Docs()};
 }
 
 }  // namespace pneushield

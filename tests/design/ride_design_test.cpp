@@ -3,10 +3,12 @@
 // the key. A small train problem keeps it fast: one speed, a coarse frequency grid, a short band.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "app/fit_samples.hpp"
 #include "app/ride_design.hpp"
 #include "cli/cli_support.hpp"
 #include "pneushield/config/experiment.hpp"
@@ -127,6 +129,90 @@ TEST(RideDesign, SearchIsWithinAGridStepOfTheBestOfABruteForceGrid) {
   for (std::size_t k = 0; k < 2; ++k)
     EXPECT_LE(std::abs(UnitCoordinate(design.study.variables[k], best.variables[k]) - grid_best_u[k]), step + 1e-12)
         << design.study.variables[k].name;
+}
+
+// A fit.json (and the config.resolved.json beside it, the shipped prototype fit) whose estimate is the base
+// subunit's discharge coefficient, polytropic exponent and effective-area slope, with a diagonal covariance
+// of standard deviation `sd` in every fitted coordinate.
+std::string WriteTinyFit(const fs::path& dir, const WindshieldParams& base, double sd) {
+  fs::create_directories(dir);
+  testing::WriteText(dir / "config.resolved.json", testing::ReadText(fs::path(PNEUSHIELD_SOURCE_DIR) / "experiments/fit_subunit_prototype.json"));
+  const FitConfig fit = LoadFitConfig(dir / "config.resolved.json", "test", false);
+  const std::size_t p = fit.spec.free.size();
+  nlohmann::json matrix = nlohmann::json::array(), coordinates = nlohmann::json::array(), parameters = nlohmann::json::object();
+  const nlohmann::json subunit = ToJson(base.subunit);
+  for (std::size_t a = 0; a < p; ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (std::size_t b = 0; b < p; ++b) row.push_back(a == b ? sd * sd : 0.0);
+    matrix.push_back(row);
+    coordinates.push_back(CoordinateName(fit.spec.free[a]));
+    parameters[fit.spec.free[a].name] = {{"value", subunit.at(fit.spec.free[a].name)}};
+  }
+  const nlohmann::json doc = {{"covariance", {{"available", true}, {"rank_deficient", false}, {"matrix", matrix},
+                                              {"coordinates", coordinates}}},
+                              {"parameters", parameters},
+                              {"rms_residual_N", 1.0},
+                              {"residual_count", 100},
+                              {"effective_points", 100},
+                              {"conditions", nlohmann::json::array({1})},
+                              {"solver", {{"converged", true}}},
+                              {"data_files", nlohmann::json::array()}};
+  testing::WriteText(dir / "fit.json", doc.dump(2));
+  return (dir / "fit.json").string();
+}
+
+nlohmann::json RunRobust(const ScratchDir& dir, const std::string& name, double sd) {
+  nlohmann::json raw = SmallRideConfig();
+  raw["design"]["algorithm"] = {{"global_evaluations", 8}, {"local_evaluations", 6}};
+  const ExperimentConfig config = ParseExperiment(raw, "ride_test.json");
+  const DesignConfig design = ParseDesignConfig(config);
+  const std::string fit = WriteTinyFit(dir.path() / (name + "_fit"), design.study.base, sd);
+  raw["design"]["target"]["robust"] = {{"fit_result", fit}, {"samples", 4}, {"seed", 3}, {"quantile", 0.75}};
+  const fs::path file = dir.path() / (name + ".json");
+  testing::WriteText(file, raw.dump(2));
+  const fs::path out = dir.path() / (name + "_out");
+  const auto run = RunCli({"design", "--config", file.string(), "--out", out.string(), "--progress", "quiet"});
+  EXPECT_EQ(run.exit_code, 0) << run.Describe();
+  return nlohmann::json::parse(testing::ReadText(out / "design.json"));
+}
+
+constexpr double kQuantileRelativeTolerance = 1e-12;
+
+TEST(RideDesign, RobustDesignsQuantileIsNoWorseThanTheNominalOptimumsAtTheSameSamples) {
+  ScratchDir dir;
+  const nlohmann::json doc = RunRobust(dir, "robust", 0.05);
+  ASSERT_TRUE(doc["robust"]["robust_design"].is_object());
+  const nlohmann::json& robust = doc["robust"]["robust_design"];
+  const nlohmann::json& nominal = doc["robust"]["nominal_design"];
+  ASSERT_EQ(robust["sample_objectives"].size(), 4u);
+  ASSERT_EQ(nominal["sample_objectives"].size(), 4u);
+  const double robust_q = robust["quantile_objective"].get<double>();
+  const double nominal_q = nominal["quantile_objective"].get<double>();
+  EXPECT_LE(robust_q, nominal_q * (1.0 + kQuantileRelativeTolerance));
+  // The reported quantile is the 0.75 quantile (type 7) of the reported per-sample objectives.
+  for (const nlohmann::json* d : {&robust, &nominal}) {
+    std::vector<double> j = (*d)["sample_objectives"].get<std::vector<double>>();
+    std::sort(j.begin(), j.end());
+    const double h = 0.75 * 3.0;  // (n - 1) p
+    const double expected = j[2] + (h - 2.0) * (j[3] - j[2]);
+    EXPECT_NEAR((*d)["quantile_objective"].get<double>(), expected, kQuantileRelativeTolerance * std::abs(expected));
+  }
+  EXPECT_DOUBLE_EQ(doc["best"]["objective"].get<double>(), robust_q);
+  // The samples spread: not every sample has the nominal parameters.
+  EXPECT_NE(doc["robust"]["sample_parameters"][0], doc["robust"]["sample_parameters"][1]);
+}
+
+TEST(RideDesign, RobustObjectiveEqualsTheNominalOneWhenTheCovarianceVanishes) {
+  ScratchDir dir;
+  // sd 1e-12 in the fitted coordinates: every sample is the base subunit's parameters to within rounding.
+  const nlohmann::json doc = RunRobust(dir, "tight", 1e-12);
+  ASSERT_TRUE(doc["robust"]["robust_design"].is_object());
+  constexpr double kVanishingSpreadTolerance = 1e-8;  // relative: the loop solver's response to a 1e-12 shift
+  for (const char* which : {"robust_design", "nominal_design"}) {
+    const nlohmann::json& d = doc["robust"][which];
+    const double nominal = d["objective"].get<double>();
+    EXPECT_NEAR(d["quantile_objective"].get<double>(), nominal, kVanishingSpreadTolerance * std::abs(nominal)) << which;
+  }
 }
 
 TEST(RideDesign, BadRideConfigsAreRefusedNamingTheKey) {

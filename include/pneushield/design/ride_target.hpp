@@ -12,13 +12,16 @@
 //              "constraints": {"max_stroke_m", "min_k_storage_N_per_m", "max_k_storage_N_per_m",
 //                              "max_total_aux_volume_m3"},
 //              "search_grid": {"f_min_Hz": 0.1, "f_max_Hz": 20, "df_Hz": 0.05},
-//              "verify_time_domain": true, "map_points": 7}
+//              "verify_time_domain": true, "map_points": 7,
+//              "robust": {"fit_experiment": FILE | "fit_result": FILE, "samples": 8, "seed": 1, "quantile": 0.9}}
 //
 // Objective: per term t and speed v the value q_t(v) (a car's floor-centre Sperling index or RMS
 // acceleration from the frequency domain; a car type or "any" takes the worst of its cars), reduced over
 // the speeds (max or mean) to Q_t, then J = max_t or sum_t of w_t Q_t / r_t. This file holds the config
 // and that arithmetic; the train in the loop is the design job's (src/app/ride_design.hpp).
+#include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +61,16 @@ struct RideSearchGrid {
   double f_min_Hz = 0.1, f_max_Hz = 20.0, df_Hz = 0.05;
 };
 
+// The robust objective (`design.target.robust`): each design's J is the `quantile` of J over `samples`
+// Latin-hypercube samples of a fit's parameters in its covariance (the uncertainty job's sampling), the same
+// samples for every design; each sample's subunit is the design's with the fitted parameters replaced.
+struct RideRobust {
+  std::string fit_result, fit_experiment;  // exactly one; absolute once parsed
+  int samples = 8;
+  std::uint64_t seed = 1;
+  double quantile = 0.9;
+};
+
 struct RideTarget {
   std::string path = "design.target";
   RideCombine combine = RideCombine::kMax;
@@ -67,6 +80,7 @@ struct RideTarget {
   RideSearchGrid search_grid;
   bool verification = true;  // time domain of the optimum against the reference variants
   int map_points = 7;        // heat map over (orifice, auxiliary volume) at the returned count: points per axis; 0 = none
+  std::optional<RideRobust> robust;  // absent: the nominal objective
 
   nlohmann::json ToJson() const;
   // Q_t per term (reduced over speeds) from values[t][speed].
