@@ -56,6 +56,20 @@ struct DeflectionBasis {
 // Below this share of a block's largest singular value a direction of the ports' deflections is round-off.
 constexpr double kRankTolerance = 1e-12;
 
+
+// The modal resolvents 1/(jw - lambda) of a block at the angular frequencies w (N x w.size()), in real
+// arithmetic: std::complex division is slow and its overflow guards are not needed here.
+void ModalResolvent(const ModalBlock& b, const Eigen::RowVectorXd& w, Eigen::MatrixXcd* r) {
+  const Eigen::ArrayXd re = -b.lambda.real().array(), li = b.lambda.imag().array();
+  r->resize(b.lambda.size(), w.size());
+  for (int c = 0; c < w.size(); ++c) {
+    const Eigen::ArrayXd imag = w(c) - li;
+    const Eigen::ArrayXd inv = (re.square() + imag.square()).inverse();
+    r->col(c).real() = (re * inv).matrix();
+    r->col(c).imag() = (-imag * inv).matrix();
+  }
+}
+
 }  // namespace
 
 struct FrequencyResponse::Impl {
@@ -328,18 +342,7 @@ struct FrequencyResponse::Impl {
       Eigen::RowVectorXd w(nc);
       for (int c = 0; c < nc; ++c) w(c) = 2.0 * M_PI * f[c0 + c];
       const Eigen::RowVectorXcd jw = Eigen::RowVectorXcd(w.cast<Cd>()) * Cd(0.0, 1.0);
-      for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
-        const ModalBlock& b = blocks[bi];
-        const Eigen::ArrayXd re = -b.lambda.real().array(), li = b.lambda.imag().array();
-        Eigen::MatrixXcd& r = resolvent[bi];
-        r.resize(b.lambda.size(), nc);
-        for (int c = 0; c < nc; ++c) {
-          const Eigen::ArrayXd imag = w(c) - li;
-          const Eigen::ArrayXd inv = (re.square() + imag.square()).inverse();
-          r.col(c).real() = (re * inv).matrix();
-          r.col(c).imag() = (-imag * inv).matrix();
-        }
-      }
+      for (std::size_t bi = 0; bi < blocks.size(); ++bi) ModalResolvent(blocks[bi], w, &resolvent[bi]);
       // Per frequency: D(f), T_ss (block diagonal) and the LU of I + T_ss D, shared by the components.
       std::vector<Eigen::MatrixXcd> tss_blocks(blocks.size());
       for (std::size_t bi = 0; bi < blocks.size(); ++bi)
@@ -543,22 +546,10 @@ ResponseSpectra FrequencyResponse::Spectra(const std::vector<double>& f, const I
       }
       continue;
     }
-    // Modal resolvents 1/(jw - lambda) per block (N x nc), shared by the components; real arithmetic
-    // (std::complex division is slow and its overflow guards are not needed here).
+    // Modal resolvents per block (N x nc), shared by the components.
     if (s.method == ResponseMethod::kModal) {
-      for (std::size_t bi = 0; bi < s.blocks.size(); ++bi) {
-        const ModalBlock& b = s.blocks[bi];
-        if (!b.modal) continue;
-        const Eigen::ArrayXd re = -b.lambda.real().array(), li = b.lambda.imag().array();
-        Eigen::MatrixXcd& r = resolvent[bi];
-        r.resize(b.lambda.size(), nc);
-        for (int c = 0; c < nc; ++c) {
-          const Eigen::ArrayXd im = w(c) - li;
-          const Eigen::ArrayXd inv = (re.square() + im.square()).inverse();
-          r.col(c).real() = (re * inv).matrix();
-          r.col(c).imag() = (-im * inv).matrix();
-        }
-      }
+      for (std::size_t bi = 0; bi < s.blocks.size(); ++bi)
+        if (s.blocks[bi].modal) ModalResolvent(s.blocks[bi], w, &resolvent[bi]);
     }
     for (int k = 0; k < kComponents; ++k) {
       const auto& idx = s.inputs_of[k];
