@@ -70,11 +70,39 @@ DescribingFunction SubunitDescribingFunction(const SubunitParams& subunit, const
   return out;
 }
 
+bool SameGrid(const DescribingFunction& a, const DescribingFunction& b) {
+  return &a == &b || (a.frequency_Hz == b.frequency_Hz && a.log_step == b.log_step);
+}
+
+DescribingFunctionBlend::DescribingFunctionBlend(std::shared_ptr<const DescribingFunction> lo_function,
+                                                 std::shared_ptr<const DescribingFunction> hi_function, double weight_hi)
+    : lo(std::move(lo_function)), hi(std::move(hi_function)), weight(weight_hi) {
+  PNEUSHIELD_CHECK(lo && hi) << "describing-function blend without its functions";
+  one_grid = SameGrid(*lo, *hi);
+}
+
+std::complex<double> DescribingFunctionBlend::At(const DescribingFunction::GridPosition& position) const {
+  if (weight == 0.0) return lo->Interpolate(position);
+  return (1.0 - weight) * lo->Interpolate(position) + weight * hi->Interpolate(position);
+}
+
+std::complex<double> DescribingFunctionBlend::operator()(double f) const {
+  if (one_grid) return At(lo->Locate(f));
+  return (1.0 - weight) * (*lo)(f) + weight * (*hi)(f);
+}
+
+void SetDescribingFunction(DescribingFunctionBlend blend, Port* port) {
+  auto shared = std::make_shared<const DescribingFunctionBlend>(std::move(blend));
+  port->describing_function = shared;
+  port->dynamic_stiffness = [shared](double f) { return (*shared)(f); };
+}
+
 int ApplyDescribingFunction(const DescribingFunction& function, LinearTrainModel* model) {
+  const auto shared = std::make_shared<const DescribingFunction>(function);
   int count = 0;
   for (Port& p : model->ports) {
     if (!dynamic_cast<const Subunit*>(p.element.get())) continue;
-    p.dynamic_stiffness = [function](double f) { return function(f); };
+    SetDescribingFunction(DescribingFunctionBlend(shared, shared, 0.0), &p);
     ++count;
   }
   return count;

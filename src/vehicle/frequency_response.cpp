@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pneushield/core/error.hpp"
+#include "pneushield/vehicle/describing_function.hpp"
 #include "pneushield/vehicle/eigen_analysis.hpp"
 
 namespace pneushield::vehicle {
@@ -296,6 +297,10 @@ struct FrequencyResponse::Impl {
   bool low_rank = false;
   int ny_user = 0, rank = 0;
   std::vector<std::function<Cd(double)>> port_stiffness;
+  // When every port is a describing-function blend on one frequency grid: the blends, and one of the
+  // functions on that grid (each chunk frequency is located once for all ports).
+  std::vector<const DescribingFunctionBlend*> port_blends;
+  const DescribingFunction* shared_grid = nullptr;
   std::vector<Eigen::MatrixXd> port_outer;  // coef_p coef_p^T
   // D is symmetric: rows SymmetricRow(i, j) = coef_ip coef_jp for i <= j, one column per port.
   Eigen::MatrixXd port_products;
@@ -351,6 +356,15 @@ struct FrequencyResponse::Impl {
       port_stiffness.push_back(ports[p]->dynamic_stiffness);
       port_outer.push_back(coef.col(p) * coef.col(p).transpose());
     }
+    for (const Port* p : ports) {
+      const DescribingFunctionBlend* blend = p->describing_function.get();
+      if (!blend || !blend->one_grid || !SameGrid(*blend->lo, *ports.front()->describing_function->lo)) {
+        port_blends.clear();
+        break;
+      }
+      port_blends.push_back(blend);
+    }
+    if (!port_blends.empty()) shared_grid = port_blends.front()->lo.get();
     port_products.resize(rank * (rank + 1) / 2, np);
     for (int p = 0; p < np; ++p)
       for (int i = 0; i < rank; ++i)
@@ -741,12 +755,23 @@ struct FrequencyResponse::Impl {
       // Per frequency, vectorized over the chunk: D(f) from the ports' stiffness, M = I + T_ss D, s =
       // M^-1 s_open for every component (in place), forces -D s and the outputs y = y_open + T_ys forces.
       stiffness.resize(port_stiffness.size(), 2 * nc);
-      for (std::size_t p = 0; p < port_stiffness.size(); ++p)
+      if (shared_grid) {
         for (int c = 0; c < nc; ++c) {
-          const Cd k = port_stiffness[p](f[c0 + c]);
-          stiffness(p, c) = k.real();
-          stiffness(p, nc + c) = k.imag();
+          const DescribingFunction::GridPosition at = shared_grid->Locate(f[c0 + c]);
+          for (std::size_t p = 0; p < port_blends.size(); ++p) {
+            const Cd k = port_blends[p]->At(at);
+            stiffness(p, c) = k.real();
+            stiffness(p, nc + c) = k.imag();
+          }
         }
+      } else {
+        for (std::size_t p = 0; p < port_stiffness.size(); ++p)
+          for (int c = 0; c < nc; ++c) {
+            const Cd k = port_stiffness[p](f[c0 + c]);
+            stiffness(p, c) = k.real();
+            stiffness(p, nc + c) = k.imag();
+          }
+      }
       ChunkProduct(port_products, stiffness, &d, false);
       m.setZero(rank * rank, 2 * nc);
       t.resize(2 * nc);

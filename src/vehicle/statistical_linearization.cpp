@@ -115,7 +115,7 @@ class Iteration {
       if (!amplitude && !s.small_signal) amplitude = std::sqrt(2.0) * s.stroke[i];
       if (amplitude) {
         u.amplitude_m = *amplitude;
-        p.dynamic_stiffness = cache_->At(*amplitude);
+        SetDescribingFunction(cache_->At(*amplitude), &p);
       }
       r->subunits.push_back(u);
     }
@@ -210,6 +210,7 @@ class Iteration {
       if (!port.dynamic_stiffness) continue;
       port.linear = ZenerFit(port.dynamic_stiffness, options_.eigen_fit_low_Hz, options_.eigen_fit_high_Hz);
       port.dynamic_stiffness = nullptr;
+      port.describing_function = nullptr;
     }
     r->frequency_model = std::move(m);
     return s;
@@ -290,26 +291,18 @@ std::shared_ptr<const DescribingFunction> DescribingFunctionCache::Node(int k) {
   return node;
 }
 
-std::function<Cd(double)> DescribingFunctionCache::At(double amplitude_m) {
+DescribingFunctionBlend DescribingFunctionCache::At(double amplitude_m) {
   PNEUSHIELD_CHECK(amplitude_m > 0.0 && std::isfinite(amplitude_m)) << "amplitude " << amplitude_m;
   const double x = std::clamp(amplitude_m, kMinAmplitude_m, kMaxAmplitude_m);
   const double position = std::log10(x / reference_m_) * per_decade_;
   const double nearest = std::round(position);
   if (std::abs(position - nearest) < kNodeSnap) {
     std::shared_ptr<const DescribingFunction> node = Node(static_cast<int>(nearest));
-    return [node](double f) { return (*node)(f); };
+    return DescribingFunctionBlend(node, node, 0.0);
   }
   const int k = static_cast<int>(std::floor(position));
   std::shared_ptr<const DescribingFunction> lo = Node(k), hi = Node(k + 1);
-  const double t = position - k;
-  if (lo->frequency_Hz == hi->frequency_Hz) {
-    // One grid (the usual case): one search for both nodes.
-    return [lo, hi, t](double f) {
-      const DescribingFunction::GridPosition at = lo->Locate(f);
-      return (1.0 - t) * lo->Interpolate(at) + t * hi->Interpolate(at);
-    };
-  }
-  return [lo, hi, t](double f) { return (1.0 - t) * (*lo)(f) + t * (*hi)(f); };
+  return DescribingFunctionBlend(lo, hi, position - k);
 }
 
 PortLinearization ZenerFit(const std::function<Cd(double)>& stiffness, double f_low, double f_high) {

@@ -4,6 +4,7 @@
 // interpolated (linearly in log f, Re and Im separately; held constant beyond the grid). The frequency
 // domain uses it in place of the small-signal linearisation (README "The default train").
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,25 @@ struct DescribingFunction {
   GridPosition Locate(double frequency_Hz) const;
   std::complex<double> Interpolate(const GridPosition& position) const;
 };
+
+// A port's K*(f) between two describing functions: (1 - weight) lo(f) + weight hi(f); weight 0 (hi may
+// then be lo) is lo itself, bit for bit.
+struct DescribingFunctionBlend {
+  DescribingFunctionBlend(std::shared_ptr<const DescribingFunction> lo, std::shared_ptr<const DescribingFunction> hi,
+                          double weight);
+  std::shared_ptr<const DescribingFunction> lo, hi;
+  double weight;
+  bool one_grid;  // lo and hi on one frequency grid (SameGrid): At takes a Locate of either
+  std::complex<double> operator()(double frequency_Hz) const;
+  // The blend at a position on its grid (one_grid).
+  std::complex<double> At(const DescribingFunction::GridPosition& position) const;
+};
+
+// Whether a and b have the same frequency grid (so that one Locate serves both).
+bool SameGrid(const DescribingFunction& a, const DescribingFunction& b);
+
+// Sets the port's describing function and its dynamic_stiffness from it.
+void SetDescribingFunction(DescribingFunctionBlend blend, Port* port);
 
 // Numerical non-convergence at a grid point is reported in the status (the point is kept).
 DescribingFunction SubunitDescribingFunction(const SubunitParams& subunit, const Ambient& ambient,

@@ -104,6 +104,8 @@ struct PortLinearization {
   std::complex<double> DynamicStiffness(double omega) const;
 };
 
+struct DescribingFunctionBlend;  // describing_function.hpp
+
 struct Port {
   std::string name;    // "M2.bogie1.yaw_damper_left", "J12.subunit3"
   Eigen::VectorXd a;   // n: d = a.q + g.u
@@ -114,6 +116,10 @@ struct Port {
   PortLinearization linear;
   // Frequency domain only, optional: K*(f) replacing the linearisation (a describing function).
   std::function<std::complex<double>(double frequency_Hz)> dynamic_stiffness;
+  // When that K*(f) is a describing function (or two blended in amplitude): the same law, typed, so that
+  // spectra over many ports on one frequency grid locate each frequency once (SetDescribingFunction sets
+  // both).
+  std::shared_ptr<const DescribingFunctionBlend> describing_function;
   bool lateral = false;  // acts in the lateral plane (y/yaw), for reporting
 };
 

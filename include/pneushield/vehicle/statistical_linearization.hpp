@@ -42,7 +42,7 @@ class DescribingFunctionCache {
   // grid's interpolation; above: beyond any bellow's travel).
   static constexpr double kMinAmplitude_m = 1e-6, kMaxAmplitude_m = 0.02;
   // K*(f) at amplitude X. InputError/NumericalError when a node's periodic steady state fails.
-  std::function<std::complex<double>(double frequency_Hz)> At(double amplitude_m);
+  DescribingFunctionBlend At(double amplitude_m);
   int NodesComputed() const { return static_cast<int>(nodes_.size()); }
 
  private:
