@@ -137,17 +137,14 @@ TEST(StatisticalLinearization, ConvergesToAFixedPoint) {
     std::cout << d.port << " sigma_v = " << d.velocity_sigma_m_per_s << " m/s, c_eq = " << d.equivalent_damping_Ns_per_m << "\n";
 }
 
-TEST(StatisticalLinearization, QuasiLinearFrequencyDomainAgreesWithTheTimeDomain) {
-  // W of every car's floor centre (lateral, vertical) and RMS of a_x, a_y, a_z: the frequency domain at
-  // the converged statistical linearisation against the mean of 5 seeds x 60 s of the time domain.
-  // Linear yaw dampers: with bilinear ones the time domain of this case hunts (seed 1: M2.ws1 leaves
-  // 0.05 m at 50 s, docs/guide/vehicle.md "Statistical linearisation"), so there is no stationary
-  // response to compare; the windshield's amplitude dependence is what this case checks.
+// W of every car's floor centre (lateral, vertical) and RMS of a_x, a_y, a_z: the frequency domain at the
+// converged statistical linearisation against the mean of 5 seeds x 60 s of the time domain, within the
+// issue's 0.05 in W and 10 % in RMS.
+void ExpectQuasiLinearAgreesWithTheTimeDomain(const TrainParams& p, double speed_km_h) {
   constexpr double kSperling = 0.05;
   constexpr double kRms = 0.10;
   constexpr int kSeeds = 5;
-  const TrainParams p = CheckCase(DamperLaw::kLinear);
-  const LinearTrainModel model = BuildTrain(p, 300.0 / 3.6);
+  const LinearTrainModel model = BuildTrain(p, speed_km_h / 3.6);
   const TrackSection base = ParseTrackSection(p.track, "vehicle.track");
   const double f_min = 0.1, f_max = 40.0, df = 0.0025;
   const vehicle_job::FrequencyDomainResult small_signal =
@@ -219,6 +216,20 @@ TEST(StatisticalLinearization, QuasiLinearFrequencyDomainAgreesWithTheTimeDomain
     }
     std::cout << "\n";
   }
+}
+
+TEST(StatisticalLinearization, QuasiLinearFrequencyDomainAgreesWithTheTimeDomain) {
+  // Linear yaw dampers at 300 km/h: with bilinear ones the time domain of this case hunts (seed 1: M2.ws1
+  // leaves 0.05 m at 50 s, docs/guide/vehicle.md "Statistical linearisation"), so there is no stationary
+  // response to compare; the windshield's amplitude dependence is what this case checks.
+  ExpectQuasiLinearAgreesWithTheTimeDomain(CheckCase(DamperLaw::kLinear), 300.0);
+}
+
+TEST(StatisticalLinearization, QuasiLinearFrequencyDomainAgreesWithTheTimeDomainWithBilinearYawDampers) {
+  // The bilinear yaw dampers' equivalent damping at their velocity sigma together with the windshield's
+  // describing functions, at 250 km/h, where none of the 5 seeds' time domains runs away (at 300 km/h, 3 of
+  // 10 runs with the linear or the Polach creep law do: docs/guide/vehicle.md "Statistical linearisation").
+  ExpectQuasiLinearAgreesWithTheTimeDomain(CheckCase(DamperLaw::kBilinear), 250.0);
 }
 
 }  // namespace
