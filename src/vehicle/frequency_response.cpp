@@ -94,115 +94,175 @@ void ModalResolvent(const ModalBlock& b, const Eigen::RowVectorXd& w, Eigen::Mat
 // complex products below vectorize over the frequencies.
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// The resolvent (jw - L)^-1 of a real form from the modal resolvents r (N x nc), as rows: a real mode's
-// row its r; a pair's first row its diagonal entry (r + r')/2 and second row its upper off-diagonal entry
-// -j (r - r')/2 (the lower one is minus that), r' the conjugate mode's resolvent.
-void ResolventRows(const RealModalForm& rf, const Eigen::MatrixXcd& r, RowMatrix* out) {
-  const int n = static_cast<int>(r.rows()), nc = static_cast<int>(r.cols());
-  out->resize(n, 2 * nc);
-  for (int p = 0; p < n; ++p) {
-    if (rf.conjugate[p] >= 0) {
-      const int a = rf.mode[p], b = rf.conjugate[p];
-      for (int c = 0; c < nc; ++c) {
-        const Cd ra = r(a, c), rb = r(b, c);
-        (*out)(p, c) = 0.5 * (ra.real() + rb.real());
-        (*out)(p, nc + c) = 0.5 * (ra.imag() + rb.imag());
-        (*out)(p + 1, c) = 0.5 * (ra.imag() - rb.imag());
-        (*out)(p + 1, nc + c) = -0.5 * (ra.real() - rb.real());
-      }
-      ++p;
-    } else {
-      for (int c = 0; c < nc; ++c) {
-        (*out)(p, c) = r(rf.mode[p], c).real();
-        (*out)(p, nc + c) = r(rf.mode[p], c).imag();
-      }
-    }
+// The modal resolvent 1/(jw - lambda) at the angular frequencies w, [Re | Im] into re and im: ModalResolvent's
+// arithmetic, one mode over the lanes.
+void ModeResolvent(Cd lambda, const Eigen::RowVectorXd& w, double* __restrict re_out, double* __restrict im_out) {
+  const double re = -lambda.real(), li = lambda.imag();
+  const double* __restrict wc = w.data();
+  for (int c = 0; c < static_cast<int>(w.size()); ++c) {
+    const double imag = wc[c] - li;
+    const double inv = 1.0 / (re * re + imag * imag);
+    re_out[c] = re * inv;
+    im_out[c] = -imag * inv;
   }
 }
 
-// x = (jw - L)^-1 g per frequency, g and x N x [Re | Im], res from ResolventRows.
-void ApplyResolvent(const RealModalForm& rf, const RowMatrix& res, const RowMatrix& g, RowMatrix* x) {
-  const int n = static_cast<int>(g.rows()), nc = static_cast<int>(g.cols() / 2);
-  x->resize(n, 2 * nc);
+// The resolvent (jw - L)^-1 of a block's real form at the angular frequencies w, as rows: a real mode's row
+// its modal resolvent r; a pair's first row its diagonal entry (r + r')/2 and second row its upper
+// off-diagonal entry -j (r - r')/2 (the lower one is minus that), r' the conjugate mode's resolvent.
+void ResolventRows(const ModalBlock& b, const Eigen::RowVectorXd& w, RowMatrix* out, std::vector<double>* scratch) {
+  const RealModalForm& rf = b.real;
+  const int n = static_cast<int>(b.lambda.size()), nc = static_cast<int>(w.size());
+  out->resize(n, 2 * nc);
+  scratch->resize(4 * static_cast<std::size_t>(nc));
+  double *ar = scratch->data(), *ai = ar + nc, *br = ai + nc, *bi = br + nc;
   for (int p = 0; p < n; ++p) {
-    const auto rdr = res.row(p).head(nc).array(), rdi = res.row(p).tail(nc).array();
-    const auto gpr = g.row(p).head(nc).array(), gpi = g.row(p).tail(nc).array();
+    double *pr = out->row(p).data(), *pi = pr + nc;
     if (rf.conjugate[p] < 0) {
-      x->row(p).head(nc).array() = rdr * gpr - rdi * gpi;
-      x->row(p).tail(nc).array() = rdr * gpi + rdi * gpr;
+      ModeResolvent(b.lambda(rf.mode[p]), w, pr, pi);
       continue;
     }
-    const auto ror = res.row(p + 1).head(nc).array(), roi = res.row(p + 1).tail(nc).array();
-    const auto gqr = g.row(p + 1).head(nc).array(), gqi = g.row(p + 1).tail(nc).array();
-    x->row(p).head(nc).array() = rdr * gpr - rdi * gpi + (ror * gqr - roi * gqi);
-    x->row(p).tail(nc).array() = rdr * gpi + rdi * gpr + (ror * gqi + roi * gqr);
-    x->row(p + 1).head(nc).array() = rdr * gqr - rdi * gqi - (ror * gpr - roi * gpi);
-    x->row(p + 1).tail(nc).array() = rdr * gqi + rdi * gqr - (ror * gpi + roi * gpr);
+    ModeResolvent(b.lambda(rf.mode[p]), w, ar, ai);
+    ModeResolvent(b.lambda(rf.conjugate[p]), w, br, bi);
+    double *qr = out->row(p + 1).data(), *qi = qr + nc;
+    for (int c = 0; c < nc; ++c) {
+      pr[c] = 0.5 * (ar[c] + br[c]);
+      pi[c] = 0.5 * (ai[c] + bi[c]);
+      qr[c] = 0.5 * (ai[c] - bi[c]);
+      qi[c] = -0.5 * (ar[c] - br[c]);
+    }
     ++p;
   }
 }
 
-// y (+)= a x for a small constant a (col-major) and chunk rows x: four rows of y and four lanes at a time
-// in registers (Array2d: one SSE2 register), no packing (the products here have 1-50 rows and 1-50 terms,
-// where a general product's packing dominates).
-void ChunkProduct(const Eigen::MatrixXd& a, const RowMatrix& x, RowMatrix* y, bool accumulate) {
+// One pair's rows of ApplyResolvent: x_p = d g_p + o g_q, x_q = d g_q - o g_p per lane (d, o the diagonal
+// and upper off-diagonal resolvent entries).
+void PairResolvent(int nc, const double* __restrict d_re, const double* __restrict d_im,
+                   const double* __restrict o_re, const double* __restrict o_im, const double* __restrict p_re,
+                   const double* __restrict p_im, const double* __restrict q_re, const double* __restrict q_im,
+                   double* __restrict xp_re, double* __restrict xp_im, double* __restrict xq_re,
+                   double* __restrict xq_im) {
+  for (int c = 0; c < nc; ++c) {
+    const double dr = d_re[c], di = d_im[c], orr = o_re[c], oi = o_im[c];
+    const double pr = p_re[c], pi = p_im[c], qr = q_re[c], qi = q_im[c];
+    xp_re[c] = dr * pr - di * pi + (orr * qr - oi * qi);
+    xp_im[c] = dr * pi + di * pr + (orr * qi + oi * qr);
+    xq_re[c] = dr * qr - di * qi - (orr * pr - oi * pi);
+    xq_im[c] = dr * qi + di * qr - (orr * pi + oi * pr);
+  }
+}
+
+// x = (jw - L)^-1 g per frequency, g and x N x [Re | Im], res from ResolventRows. One pass over the
+// lanes per mode (a pair's four output rows from its eight input rows at once: the chunk rows do not
+// stay in L1).
+void ApplyResolvent(const RealModalForm& rf, const RowMatrix& res, const RowMatrix& g, RowMatrix* x) {
+  const int n = static_cast<int>(g.rows()), nc = static_cast<int>(g.cols() / 2);
+  x->resize(n, 2 * nc);
+  for (int p = 0; p < n; ++p) {
+    const double *rdr = res.row(p).data(), *rdi = rdr + nc, *gpr = g.row(p).data(), *gpi = gpr + nc;
+    double *xpr = x->row(p).data(), *xpi = xpr + nc;
+    if (rf.conjugate[p] < 0) {
+      for (int c = 0; c < nc; ++c) {
+        xpr[c] = rdr[c] * gpr[c] - rdi[c] * gpi[c];
+        xpi[c] = rdr[c] * gpi[c] + rdi[c] * gpr[c];
+      }
+      continue;
+    }
+    const double *ror = res.row(p + 1).data(), *roi = ror + nc, *gqr = g.row(p + 1).data(), *gqi = gqr + nc;
+    double *xqr = x->row(p + 1).data(), *xqi = xqr + nc;
+    // x is neither res nor g (restrict: too many pointers for the compiler's run-time alias checks).
+    PairResolvent(nc, rdr, rdi, ror, roi, gpr, gpi, gqr, gqi, xpr, xpi, xqr, xqi);
+    ++p;
+  }
+}
+
+// Rows [i, i + kRows) of y (+)= a x, four lanes at a time in registers (Array2d: one SSE2 register), over
+// the terms nonzero in any of these rows (the port products and input maps have many zeros; the others
+// add exact zeros). `from_y`: each sum starts at y and adds the terms in order; otherwise it starts at
+// zero and, with `accumulate`, is added to y at the end. The column remainder takes every term.
+template <int kRows>
+void RowBlockProduct(const Eigen::MatrixXd& a, int i, const RowMatrix& x, RowMatrix* y, bool accumulate, bool from_y,
+                     std::vector<double>* slab, std::vector<const double*>* term_rows) {
   using Lanes = Eigen::Array2d;
   using ConstLanes = Eigen::Map<const Lanes>;
-  const int rows = static_cast<int>(a.rows()), terms = static_cast<int>(a.cols());
-  const int cols = static_cast<int>(x.cols());
-  if (!accumulate) y->resize(rows, cols);
-  constexpr int kRows = 4;
-  // a's four rows, each entry twice, so the inner loop multiplies lanes by lanes.
-  // Terms zero in all four rows are skipped (the port products and input maps have many).
-  std::vector<double> slab(static_cast<std::size_t>(terms) * kRows * 2);
-  std::vector<int> term(terms);
-  int i = 0;
-  for (; i + kRows <= rows; i += kRows) {
-    int nonzero = 0;
-    for (int p = 0; p < terms; ++p) {
-      if (a.block(i, p, kRows, 1).isZero(0.0)) continue;
-      term[nonzero] = p;
-      for (int r = 0; r < kRows; ++r) slab[(nonzero * kRows + r) * 2] = slab[(nonzero * kRows + r) * 2 + 1] = a(i + r, p);
-      ++nonzero;
-    }
-    int c = 0;
-    for (; c + 4 <= cols; c += 4) {
-      Lanes s[kRows][2];
-      for (auto& row : s) row[0] = row[1] = Lanes::Zero();
-      for (int n = 0; n < nonzero; ++n) {
-        const double* xp = x.data() + static_cast<std::ptrdiff_t>(term[n]) * cols + c;
-        const double* ap = slab.data() + n * kRows * 2;
-        const Lanes x0 = ConstLanes(xp), x1 = ConstLanes(xp + 2);
-        for (int r = 0; r < kRows; ++r) {
-          const Lanes ar = ConstLanes(ap + 2 * r);
-          s[r][0] += ar * x0;
-          s[r][1] += ar * x1;
-        }
-      }
-      for (int r = 0; r < kRows; ++r) {
-        double* yr = y->data() + static_cast<std::ptrdiff_t>(i + r) * cols + c;
-        Eigen::Map<Lanes> y0(yr), y1(yr + 2);
-        if (accumulate) {
-          y0 += s[r][0];
-          y1 += s[r][1];
-        } else {
-          y0 = s[r][0];
-          y1 = s[r][1];
-        }
+  const int terms = static_cast<int>(a.cols()), cols = static_cast<int>(x.cols());
+  // a's rows, each entry twice, so the inner loop multiplies lanes by lanes; the x row of each term.
+  slab->resize(static_cast<std::size_t>(terms) * kRows * 2);
+  term_rows->resize(terms);
+  int nonzero = 0;
+  for (int p = 0; p < terms; ++p) {
+    if (a.block(i, p, kRows, 1).isZero(0.0)) continue;
+    (*term_rows)[nonzero] = x.data() + static_cast<std::ptrdiff_t>(p) * cols;
+    for (int r = 0; r < kRows; ++r) (*slab)[(nonzero * kRows + r) * 2] = (*slab)[(nonzero * kRows + r) * 2 + 1] = a(i + r, p);
+    ++nonzero;
+  }
+  const double* const slab_data = slab->data();
+  const double* const* const rows_of = term_rows->data();
+  int c = 0;
+  for (; c + 4 <= cols; c += 4) {
+    Lanes s[kRows][2];
+    for (int r = 0; r < kRows; ++r) {
+      if (from_y) {
+        const double* yr = y->data() + static_cast<std::ptrdiff_t>(i + r) * cols + c;
+        s[r][0] = ConstLanes(yr);
+        s[r][1] = ConstLanes(yr + 2);
+      } else {
+        s[r][0] = s[r][1] = Lanes::Zero();
       }
     }
-    for (; c < cols; ++c)
+    for (int n = 0; n < nonzero; ++n) {
+      const double* xp = rows_of[n] + c;
+      const double* ap = slab_data + n * kRows * 2;
+      const Lanes x0 = ConstLanes(xp), x1 = ConstLanes(xp + 2);
       for (int r = 0; r < kRows; ++r) {
+        const Lanes ar = ConstLanes(ap + 2 * r);
+        s[r][0] += ar * x0;
+        s[r][1] += ar * x1;
+      }
+    }
+    for (int r = 0; r < kRows; ++r) {
+      double* yr = y->data() + static_cast<std::ptrdiff_t>(i + r) * cols + c;
+      Eigen::Map<Lanes> y0(yr), y1(yr + 2);
+      if (accumulate && !from_y) {
+        y0 += s[r][0];
+        y1 += s[r][1];
+      } else {
+        y0 = s[r][0];
+        y1 = s[r][1];
+      }
+    }
+  }
+  for (; c < cols; ++c)
+    for (int r = 0; r < kRows; ++r) {
+      if (from_y) {
+        double sum = accumulate ? (*y)(i + r, c) : 0.0;
+        for (int p = 0; p < terms; ++p)
+          if (a(i + r, p) != 0.0) sum += a(i + r, p) * x(p, c);
+        (*y)(i + r, c) = sum;
+      } else {
         double sum = 0.0;
         for (int p = 0; p < terms; ++p) sum += a(i + r, p) * x(p, c);
         (*y)(i + r, c) = accumulate ? (*y)(i + r, c) + sum : sum;
       }
-  }
-  for (; i < rows; ++i) {
-    auto yi = y->row(i);
-    if (!accumulate) yi.setZero();
-    for (int p = 0; p < terms; ++p)
-      if (a(i, p) != 0.0) yi += a(i, p) * x.row(p);
+    }
+}
+
+// y (+)= a x for a small constant a (col-major) and chunk rows x: four rows of y at a time, the last one
+// to three rows together (each of their sums starting at y, so that they add in the order a row-by-row
+// product does), no packing (the products here have 1-50 rows and 1-50 terms, where a general
+// product's packing dominates).
+void ChunkProduct(const Eigen::MatrixXd& a, const RowMatrix& x, RowMatrix* y, bool accumulate) {
+  const int rows = static_cast<int>(a.rows());
+  if (!accumulate) y->resize(rows, x.cols());
+  std::vector<double> slab;
+  std::vector<const double*> term_rows;
+  int i = 0;
+  for (; i + 4 <= rows; i += 4) RowBlockProduct<4>(a, i, x, y, accumulate, false, &slab, &term_rows);
+  switch (rows - i) {
+    case 3: RowBlockProduct<3>(a, i, x, y, accumulate, accumulate, &slab, &term_rows); break;
+    case 2: RowBlockProduct<2>(a, i, x, y, accumulate, accumulate, &slab, &term_rows); break;
+    case 1: RowBlockProduct<1>(a, i, x, y, accumulate, accumulate, &slab, &term_rows); break;
+    default: break;
   }
 }
 
@@ -676,7 +736,7 @@ struct FrequencyResponse::Impl {
       return out;
     }
     const int nd = static_cast<int>(distinct_delay.size());
-    std::vector<Eigen::MatrixXcd> resolvent(blocks.size());
+    std::vector<double> resolvent_scratch;
     std::vector<RowMatrix> res(blocks.size()), tyf(blocks.size());
     RowMatrix e, eb, ejw, g, x, yb, y_open[kComponents], s_open[kComponents];
     Eigen::RowVectorXd psd_of[kComponents];
@@ -696,8 +756,7 @@ struct FrequencyResponse::Impl {
           e(u, nc + c) = v.imag();
         }
       for (std::size_t bi = 0; bi < blocks.size(); ++bi) {
-        ModalResolvent(blocks[bi], w, &resolvent[bi]);
-        ResolventRows(blocks[bi].real, resolvent[bi], &res[bi]);
+        ResolventRows(blocks[bi], w, &res[bi], &resolvent_scratch);
         if (blocks[bi].s_count > 0) ChunkProduct(blocks[bi].real.force_outputs, res[bi], &tyf[bi], false);
       }
       int n_active = 0;
