@@ -69,6 +69,37 @@ int LeadingWheelRailPort(const LinearTrainModel& model) {
   return best;
 }
 
+namespace {
+
+// Whether the ramp starts on a limit cycle rather than in the decay of its start disturbance. The train's
+// envelope (the largest wheelset's) is read at the end of each envelope window; after the first two
+// (where the disturbance passes down the train), while it stays at or above the threshold it must hold
+// in kHoldWindows windows running: each at least kHoldRatio of the one before. A decaying start transient
+// falls faster (S1002 on 60E1 at 1:20 from 650 km/h: to 0.44-0.6 of the previous window); a limit cycle
+// changes only with the speed (1:40 at 5 km/h per s: 0.9-0.95 per 1 s window).
+constexpr double kHoldRatio = 0.8;
+constexpr int kHoldWindows = 2;
+
+bool HoldsALimitCycle(const std::vector<std::vector<double>>& envelopes, std::size_t window, double threshold_m) {
+  if (envelopes.empty()) return false;
+  auto train_envelope = [&](std::size_t i) {
+    double e = 0.0;
+    for (const auto& w : envelopes) e = std::max(e, w[i]);
+    return e;
+  };
+  const std::size_t n = envelopes.front().size();
+  int held = 0;
+  for (std::size_t k = 3; k * window < n; ++k) {
+    const double now = train_envelope(k * window), before = train_envelope((k - 1) * window);
+    if (now < threshold_m) return false;
+    held = now >= kHoldRatio * before ? held + 1 : 0;
+    if (held >= kHoldWindows) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 RampDownResult RampDown(const LinearTrainModel& model, const RampDownOptions& options) {
   if (!(options.speed_start_km_h > options.speed_end_km_h && options.speed_end_km_h > 0))
     throw InputError("analysis.nonlinear_stability: speed_start_km_h = " + FormatNumber(options.speed_start_km_h) +
@@ -109,15 +140,14 @@ RampDownResult RampDown(const LinearTrainModel& model, const RampDownOptions& op
       result.envelope_m[w].push_back(envelopes[w][static_cast<std::size_t>(std::lround((v0 - v) / rate * time.sample_rate_Hz))]);
 
   // The critical speed: the last sample at which any envelope is at or above the threshold; the motion
-  // has died below it. The first window holds the initial disturbance: hunting at the start means an
-  // envelope still above the threshold one window after the start.
+  // has died below it. It is one only when the train hunted at the start (HoldsALimitCycle): otherwise
+  // the envelope that crosses the threshold is the start disturbance's decay.
   if (!run.time_s.empty()) {
     long last_above = -1;
     for (std::size_t i = 0; i < run.time_s.size(); ++i)
       for (const auto& e : envelopes)
         if (e[i] >= options.threshold_m) last_above = static_cast<long>(i);
-    const long after_disturbance = static_cast<long>(2 * window);
-    result.hunting_at_start = last_above >= after_disturbance;
+    result.hunting_at_start = HoldsALimitCycle(envelopes, window, options.threshold_m);
     if (result.hunting_at_start && last_above + 1 < static_cast<long>(run.time_s.size()))
       result.critical_speed_km_h = v0 - rate * run.time_s[static_cast<std::size_t>(last_above)];
   }

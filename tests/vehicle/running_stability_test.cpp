@@ -107,6 +107,27 @@ TEST(RampDown, WithAConeAndNoFlangeTheMotionDiesAtTheEigenCriticalSpeed) {
   EXPECT_EQ(r.envelope_m[0].size(), r.speed_km_h.size());
 }
 
+TEST(RampDown, ADecayingStartTransientIsNoCriticalSpeed) {
+  // Below its eigen critical speed the linear cone has no limit cycle at all: a start disturbance decays,
+  // however long it stays above the threshold. The ramp must report neither hunting at the start nor a
+  // critical speed (the former rule, "above the threshold two windows after the start", took the decay's
+  // crossing for one).
+  const double critical = EigenCriticalSpeed_km_h();
+  const LinearTrainModel model = Bogie(critical / 3.6, {});
+  RampDownOptions options = Ramp(critical - 20, critical - 80);
+  options.threshold_m = 1e-6;
+  const RampDownResult r = RampDown(model, options);
+  ASSERT_TRUE(r.ok) << r.message;
+  // The transient is still above the threshold well after the first two windows (10 km/h at 5 km/h/s).
+  std::size_t last_above = 0;
+  for (const auto& e : r.envelope_m)
+    for (std::size_t k = 0; k < e.size(); ++k)
+      if (e[k] >= options.threshold_m) last_above = std::max(last_above, k);
+  ASSERT_GT(r.speed_km_h.front() - r.speed_km_h[last_above], 15.0) << "the transient died too soon to test";
+  EXPECT_FALSE(r.hunting_at_start);
+  EXPECT_FALSE(r.critical_speed_km_h) << *r.critical_speed_km_h;
+}
+
 TEST(RampDown, WithAFlangeTheLimitCycleIsBoundedNearTheClearanceAboveTheCriticalSpeed) {
   const double critical = EigenCriticalSpeed_km_h();
   const ConicalFlange flange{true, 0.006, 40e6};

@@ -31,9 +31,12 @@ struct RampDownResult {
   std::vector<double> speed_km_h;      // falling, every report_step_km_h
   std::vector<std::vector<double>> envelope_m;  // [wheelset][speed]
   // The speed where the last envelope falls below the threshold for good (the nonlinear critical speed);
-  // empty when the motion never exceeded it (stable from the start) or never died out (below the end speed).
+  // empty when the train did not hunt at the start or never stopped (below the end speed).
   std::optional<double> critical_speed_km_h;
-  bool hunting_at_start = false;       // an envelope exceeded the threshold at the start speed's window
+  // The ramp started on a limit cycle: after the disturbance's first two envelope windows the train's
+  // envelope held above the threshold (two windows running at >= 0.8 of the one before), where a start
+  // transient decays.
+  bool hunting_at_start = false;
   sim::OdeStatistics statistics;
 };
 
