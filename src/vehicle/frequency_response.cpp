@@ -247,10 +247,9 @@ void RowBlockProduct(const Eigen::MatrixXd& a, int i, const RowMatrix& x, RowMat
     }
 }
 
-// y (+)= a x for a small constant a (col-major) and chunk rows x: four rows of y at a time, the last one
-// to three rows together (each of their sums starting at y, so that they add in the order a row-by-row
-// product does), no packing (the products here have 1-50 rows and 1-50 terms, where a general
-// product's packing dominates).
+// y (+)= a x for a small constant a (col-major) and chunk rows x: four rows of y at a time, then the last
+// one to three rows together (accumulating, their sums start at y: the order of a row-by-row product), no
+// packing (the products here have 1-50 rows and 1-50 terms, where a general product's packing dominates).
 void ChunkProduct(const Eigen::MatrixXd& a, const RowMatrix& x, RowMatrix* y, bool accumulate) {
   const int rows = static_cast<int>(a.rows());
   if (!accumulate) y->resize(rows, x.cols());
