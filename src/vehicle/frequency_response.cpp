@@ -659,16 +659,28 @@ struct FrequencyResponse::Impl {
 
   Eigen::MatrixXcd DirectTransfer(double w) const {
     const int n = model.DofCount();
-    const Cd jw(0.0, w);
-    Eigen::MatrixXcd z = (-w * w) * model.M.cast<Cd>() + jw * model.C.cast<Cd>() + model.K.cast<Cd>();
-    Eigen::MatrixXcd rhs = model.F0.cast<Cd>() + jw * model.F1.cast<Cd>();
+    // Z = K - w^2 M + jw C and the right-hand side F0 + jw F1, Re and Im apart (real arithmetic, no complex
+    // temporaries).
+    Eigen::MatrixXcd z(n, n), rhs(n, model.InputCount());
+    z.real() = (-w * w) * model.M + model.K;
+    z.imag() = w * model.C;
+    rhs.real() = model.F0;
+    rhs.imag() = w * model.F1;
+    std::vector<int> support;
     for (const Port& p : model.ports) {
       const Cd k = p.dynamic_stiffness ? p.dynamic_stiffness(w / (2.0 * M_PI)) : p.linear.DynamicStiffness(w);
-      z.noalias() += k * (p.a * p.a.transpose()).cast<Cd>();
+      // k a a^T over the few DOFs a port's deflection involves.
+      support.clear();
+      for (int i = 0; i < n; ++i)
+        if (p.a(i) != 0.0) support.push_back(i);
+      for (int j : support)
+        for (int i : support) {
+          const double aa = p.a(i) * p.a(j);
+          z(i, j) += Cd(k.real() * aa, k.imag() * aa);
+        }
       if (!p.g.isZero(0.0)) rhs.noalias() -= k * (p.a * p.g.transpose()).cast<Cd>();
     }
     const Eigen::MatrixXcd q = z.partialPivLu().solve(rhs);
-    (void)n;
     return (disp.cast<Cd>() - (w * w) * acc.cast<Cd>()) * q + (im - (w * w) * iam).cast<Cd>();
   }
 
