@@ -657,16 +657,27 @@ struct FrequencyResponse::Impl {
     return b.cy.cast<Cd>() * x + (b.d0 + jw * b.d1).cast<Cd>();
   }
 
-  Eigen::MatrixXcd DirectTransfer(double w) const {
+  // The direct path's matrices, kept from one frequency to the next (a dense solve per frequency would
+  // otherwise allocate and free them each time).
+  struct DirectWorkspace {
+    Eigen::MatrixXcd z, rhs, q;
+    Eigen::PartialPivLU<Eigen::MatrixXcd> lu;
+    std::vector<int> support;
+  };
+
+  Eigen::MatrixXcd DirectTransfer(double w, DirectWorkspace* ws) const {
     const int n = model.DofCount();
     // Z = K - w^2 M + jw C and the right-hand side F0 + jw F1, Re and Im apart (real arithmetic, no complex
     // temporaries).
-    Eigen::MatrixXcd z(n, n), rhs(n, model.InputCount());
+    Eigen::MatrixXcd& z = ws->z;
+    Eigen::MatrixXcd& rhs = ws->rhs;
+    z.resize(n, n);
+    rhs.resize(n, model.InputCount());
     z.real() = (-w * w) * model.M + model.K;
     z.imag() = w * model.C;
     rhs.real() = model.F0;
     rhs.imag() = w * model.F1;
-    std::vector<int> support;
+    std::vector<int>& support = ws->support;
     for (const Port& p : model.ports) {
       const Cd k = p.dynamic_stiffness ? p.dynamic_stiffness(w / (2.0 * M_PI)) : p.linear.DynamicStiffness(w);
       // k a a^T over the few DOFs a port's deflection involves.
@@ -680,8 +691,18 @@ struct FrequencyResponse::Impl {
         }
       if (!p.g.isZero(0.0)) rhs.noalias() -= k * (p.a * p.g.transpose()).cast<Cd>();
     }
-    const Eigen::MatrixXcd q = z.partialPivLu().solve(rhs);
-    return (disp.cast<Cd>() - (w * w) * acc.cast<Cd>()) * q + (im - (w * w) * iam).cast<Cd>();
+    ws->lu.compute(z);
+    ws->q = ws->lu.solve(rhs);
+    return (disp.cast<Cd>() - (w * w) * acc.cast<Cd>()) * ws->q + (im - (w * w) * iam).cast<Cd>();
+  }
+
+  // Transfer summed per track component with its delays, outputs x components.
+  Eigen::MatrixXcd ComponentSum(const Eigen::MatrixXcd& h, double f) const {
+    const double w = 2.0 * M_PI * f;
+    Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(h.rows(), kComponents);
+    for (int i = 0; i < h.cols(); ++i)
+      out.col(static_cast<int>(model.inputs[i].component)) += h.col(i) * std::exp(Cd(0.0, -w * delay(i)));
+    return out;
   }
 
   // Open-loop transfer of the model without the ports to the outputs and s (h), and of the forces on s
@@ -893,7 +914,10 @@ struct FrequencyResponse::Impl {
   Eigen::MatrixXcd Transfer(double f) const {
     const double w = 2.0 * M_PI * f;
     if (low_rank) return LowRankTransfer(f);
-    if (method == ResponseMethod::kDirect) return DirectTransfer(w);
+    if (method == ResponseMethod::kDirect) {
+      DirectWorkspace ws;
+      return DirectTransfer(w, &ws);
+    }
     Eigen::MatrixXcd h = (im - (w * w) * iam).cast<Cd>();
     for (const ModalBlock& b : blocks) {
       const Eigen::MatrixXcd hb = BlockTransfer(b, w);
@@ -973,15 +997,7 @@ ResponseMethod FrequencyResponse::method() const { return impl_->method; }
 
 Eigen::MatrixXcd FrequencyResponse::Transfer(double f) const { return impl_->Transfer(f); }
 
-Eigen::MatrixXcd FrequencyResponse::ComponentTransfer(double f) const {
-  const Impl& s = *impl_;
-  const Eigen::MatrixXcd h = s.Transfer(f);
-  const double w = 2.0 * M_PI * f;
-  Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(h.rows(), kComponents);
-  for (int i = 0; i < h.cols(); ++i)
-    out.col(static_cast<int>(s.model.inputs[i].component)) += h.col(i) * std::exp(Cd(0.0, -w * s.delay(i)));
-  return out;
-}
+Eigen::MatrixXcd FrequencyResponse::ComponentTransfer(double f) const { return impl_->ComponentSum(impl_->Transfer(f), f); }
 
 ResponseSpectra FrequencyResponse::Spectra(const std::vector<double>& f, const InputPsd& input_psd) const {
   const Impl& s = *impl_;
@@ -996,6 +1012,7 @@ ResponseSpectra FrequencyResponse::Spectra(const std::vector<double>& f, const I
   }
   out.psd = Eigen::MatrixXd::Zero(nf, ny);
   Eigen::MatrixXcd e2, beta, hb, h;  // workspaces, reused over chunks
+  Impl::DirectWorkspace direct;
   std::vector<Eigen::MatrixXcd> resolvent(s.blocks.size());  for (int c0 = 0; c0 < nf; c0 += kChunk) {
     const int nc = std::min(kChunk, nf - c0);
     Eigen::RowVectorXd w(nc);
@@ -1004,7 +1021,7 @@ ResponseSpectra FrequencyResponse::Spectra(const std::vector<double>& f, const I
     if (s.method == ResponseMethod::kDirect) {
       // One dense solve per frequency for all components.
       for (int c = 0; c < nc; ++c) {
-        const Eigen::MatrixXcd hk = ComponentTransfer(f[c0 + c]);
+        const Eigen::MatrixXcd hk = s.ComponentSum(s.DirectTransfer(w(c), &direct), f[c0 + c]);
         for (int k = 0; k < kComponents; ++k) {
           const double g = input_psd(static_cast<TrackComponent>(k), f[c0 + c]);
           if (g != 0.0) out.psd.row(c0 + c) += (hk.col(k).cwiseAbs2() * g).transpose();
