@@ -103,8 +103,10 @@ void PrepareContact(ContactParams* c, const WheelsetParams& wheelset, const std:
     }
     // EN 15302's e: the distance between the centred wheelset's contact points.
     conicity.contact_distance_m = 2.0 * wheelset.half_gauge_m;
-    c->smoothed_table = std::make_shared<contact::ContactGeometryTable>(
-        contact::SmoothedContactGeometry(*table, c->table_smoothing_m));
+    // The rigid point's time-domain table (the patch has its own tables, PrepareContact(TrainParams*)).
+    if (c->load_sharing == ContactLoadSharing::kPoint)
+      c->smoothed_table = std::make_shared<contact::ContactGeometryTable>(
+          contact::SmoothedContactGeometry(*table, c->table_smoothing_m));
     c->geometry_table = std::move(table);
     c->delta_r = std::move(delta_r);
   } else if (c->geometry == ContactGeometryKind::kDeltaRTable) {

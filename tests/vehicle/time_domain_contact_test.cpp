@@ -146,7 +146,8 @@ TEST(TrainContactTimeDomain, PatchTablesArePreparedPerStaticWheelLoad) {
   // The patch's virtual penetration follows the Hertz approach at each car's static wheel load: the
   // motor and trailer cars get a table each, the wheelsets look theirs up, and the heavier motor car's
   // patch spreads wider (its transfer at the 1:40 tread jump starts farther out: at y = -0.5 mm its load
-  // centre has moved farther from the rigid point). "point" prepares no patch tables.
+  // centre has moved farther from the rigid point). "point" prepares no patch tables but the smoothed
+  // rigid table instead.
   TrainParams params;
   params.contact.geometry = ContactGeometryKind::kProfiles;
   PrepareContact(&params, "");
@@ -155,7 +156,8 @@ TEST(TrainContactTimeDomain, PatchTablesArePreparedPerStaticWheelLoad) {
   ASSERT_EQ(params.contact.patch_tables.size(), 2u);
   EXPECT_EQ(params.contact.patch_tables[0].first, trailer);
   EXPECT_EQ(params.contact.patch_tables[1].first, motor);
-  const double rigid = params.contact.smoothed_table->At(-5e-4).left.y_wheel_m;
+  EXPECT_FALSE(params.contact.smoothed_table) << "the rigid point's table is built for load_sharing point only";
+  const double rigid = params.contact.geometry_table->At(-5e-4).left.y_wheel_m;
   const double moved_trailer = std::abs(params.contact.patch_tables[0].second->At(-5e-4).left.y_wheel_m - rigid);
   const double moved_motor = std::abs(params.contact.patch_tables[1].second->At(-5e-4).left.y_wheel_m - rigid);
   EXPECT_GT(moved_trailer, 1e-4);
@@ -166,6 +168,7 @@ TEST(TrainContactTimeDomain, PatchTablesArePreparedPerStaticWheelLoad) {
   params.contact.load_sharing = ContactLoadSharing::kPoint;
   PrepareContact(&params, "");
   EXPECT_TRUE(params.contact.patch_tables.empty());
+  EXPECT_TRUE(params.contact.smoothed_table);
 }
 
 TEST(TrainContactTimeDomain, ProfileBenchmarkCaseRideIsConvergedInTheTolerances) {

@@ -105,7 +105,8 @@ struct ContactParams {
   }
   // Filled by PrepareContact (train_contact.hpp) from the keys above, once per configuration.
   std::shared_ptr<const contact::ContactGeometryTable> geometry_table;  // profiles: the rigid geometry
-  std::shared_ptr<const contact::ContactGeometryTable> smoothed_table;  // profiles: the time domain's
+  // Profiles with load_sharing point: the time domain's table (the rigid one, smoothed).
+  std::shared_ptr<const contact::ContactGeometryTable> smoothed_table;
   std::shared_ptr<const contact::DeltaRFunction> delta_r;               // profiles and delta_r_table
   // Profiles with load_sharing patch: the time domain's table per static wheel load (N), smoothed.
   std::vector<std::pair<double, std::shared_ptr<const contact::ContactGeometryTable>>> patch_tables;
