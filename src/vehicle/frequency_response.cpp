@@ -77,25 +77,8 @@ struct DeflectionBasis {
 constexpr double kRankTolerance = 1e-12;
 
 
-// The modal resolvents 1/(jw - lambda) of a block at the angular frequencies w (N x w.size()), in real
-// arithmetic: std::complex division is slow and its overflow guards are not needed here.
-void ModalResolvent(const ModalBlock& b, const Eigen::RowVectorXd& w, Eigen::MatrixXcd* r) {
-  const Eigen::ArrayXd re = -b.lambda.real().array(), li = b.lambda.imag().array();
-  r->resize(b.lambda.size(), w.size());
-  for (int c = 0; c < w.size(); ++c) {
-    const Eigen::ArrayXd imag = w(c) - li;
-    const Eigen::ArrayXd inv = (re.square() + imag.square()).inverse();
-    r->col(c).real() = (re * inv).matrix();
-    r->col(c).imag() = (-imag * inv).matrix();
-  }
-}
-
-// Chunk quantities over frequencies, [Re | Im] in one row: rows contiguous, so the per-frequency
-// complex products below vectorize over the frequencies.
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// The modal resolvent 1/(jw - lambda) at the angular frequencies w, [Re | Im] into re and im: ModalResolvent's
-// arithmetic, one mode over the lanes.
+// The modal resolvent 1/(jw - lambda) at the angular frequencies w, into re and im, in real arithmetic:
+// std::complex division is slow and its overflow guards are not needed here.
 void ModeResolvent(Cd lambda, const Eigen::RowVectorXd& w, double* __restrict re_out, double* __restrict im_out) {
   const double re = -lambda.real(), li = lambda.imag();
   const double* __restrict wc = w.data();
@@ -106,6 +89,21 @@ void ModeResolvent(Cd lambda, const Eigen::RowVectorXd& w, double* __restrict re
     im_out[c] = -imag * inv;
   }
 }
+
+// The modal resolvents of a block at the angular frequencies w (N x w.size()).
+void ModalResolvent(const ModalBlock& b, const Eigen::RowVectorXd& w, Eigen::MatrixXcd* r) {
+  const int nc = static_cast<int>(w.size());
+  r->resize(b.lambda.size(), nc);
+  std::vector<double> re(nc), im(nc);
+  for (int p = 0; p < b.lambda.size(); ++p) {
+    ModeResolvent(b.lambda(p), w, re.data(), im.data());
+    for (int c = 0; c < nc; ++c) (*r)(p, c) = Cd(re[c], im[c]);
+  }
+}
+
+// Chunk quantities over frequencies, [Re | Im] in one row: rows contiguous, so the per-frequency
+// complex products below vectorize over the frequencies.
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // The resolvent (jw - L)^-1 of a block's real form at the angular frequencies w, as rows: a real mode's row
 // its modal resolvent r; a pair's first row its diagonal entry (r + r')/2 and second row its upper
